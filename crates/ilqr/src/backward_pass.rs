@@ -1,0 +1,82 @@
+//! The Riccati-like backward pass of control-limited iLQR (Tassa, Erez & Todorov 2012;
+//! Tassa, Mansard & Todorov 2014).
+//!
+//! ```text
+//! Q_x  = l_x  + f_x' V'_x          Q_u  = l_u  + f_u' V'_x
+//! Q_xx = l_xx + f_x' V'_xx f_x     Q_uu = l_uu + f_u' V'_xx f_u     Q_ux = l_ux + f_u' V'_xx f_x
+//! regularised: Q~uu = Q_uu + mu f_u' f_u,  Q~ux = Q_ux + mu f_u' f_x   (V_xx + mu I)
+//! k = box-QP(Q~uu, Q_u),  K = -Q~uu_ff^-1 Q~ux_f on the free set, 0 where clamped
+//! V_x  = Q_x  + K' Q_uu k + K' Q_u + Q_ux' k
+//! V_xx = Q_xx + K' Q_uu K + K' Q_ux + Q_ux' K
+//! ```
+
+use nalgebra::SVector;
+
+use crate::box_qp::box_qp;
+use crate::cost::{CostExpansion, TerminalExpansion};
+use crate::dynamics::{ControlBounds, Linearization};
+use crate::solution::{Gains, ValueExpansion};
+
+/// Predicted cost change of a step of length `s`: `s * linear + s^2 * quadratic` (< 0 is a decrease).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExpectedReduction {
+    pub linear: f64,
+    pub quadratic: f64,
+}
+
+impl ExpectedReduction {
+    /// Predicted decrease (positive is good) for step length `s`.
+    pub fn decrease(&self, s: f64) -> f64 {
+        -(s * self.linear + s * s * self.quadratic)
+    }
+}
+
+/// One backward pass at regularisation `mu`. Writes `gains` and `value` in place; `gains`'s
+/// previous feedforward warm-starts each box-QP. `None` if some `Q~uu` restricted to its free
+/// set is not positive definite (raise `mu` and call again).
+#[allow(clippy::too_many_arguments)]
+pub fn backward_pass<const NX: usize, const NU: usize>(
+    lin: &[Linearization<NX, NU>],
+    exp: &[CostExpansion<NX, NU>],
+    terminal: &TerminalExpansion<NX>,
+    u: &[SVector<f64, NU>],
+    bounds: &ControlBounds<NU>,
+    mu: f64,
+    gains: &mut Gains<NX, NU>,
+    value: &mut ValueExpansion<NX>,
+) -> Option<ExpectedReduction> {
+    let n = u.len();
+    value.v_x[n] = terminal.l_x;
+    value.v_xx[n] = terminal.l_xx;
+    let mut dv = ExpectedReduction::default();
+    for t in (0..n).rev() {
+        let (f, e) = (&lin[t], &exp[t]);
+        let (vx, vxx) = (value.v_x[t + 1], value.v_xx[t + 1]);
+        let fu_t = f.f_u.transpose();
+        let q_x = e.l_x + f.f_x.tr_mul(&vx);
+        let q_u = e.l_u + fu_t * vx;
+        let q_xx = e.l_xx + f.f_x.tr_mul(&vxx) * f.f_x;
+        let fu_vxx = fu_t * vxx;
+        let q_uu = e.l_uu + fu_vxx * f.f_u;
+        let q_ux = e.l_ux + fu_vxx * f.f_x;
+        let q_uu_reg = q_uu + (fu_t * f.f_u) * mu;
+        let q_ux_reg = q_ux + (fu_t * f.f_x) * mu;
+        let q_uu_reg = (q_uu_reg + q_uu_reg.transpose()) * 0.5;
+
+        let lower = bounds.lo - u[t];
+        let upper = bounds.hi - u[t];
+        let qp = box_qp(&q_uu_reg, &q_u, &lower, &upper, &gains.feedforward[t])?;
+        let k = qp.x;
+        let big_k = -qp.solve_free(&q_ux_reg);
+        gains.feedforward[t] = k;
+        gains.feedback[t] = big_k;
+
+        let kt = big_k.transpose();
+        value.v_x[t] = q_x + kt * (q_uu * k) + kt * q_u + q_ux.tr_mul(&k);
+        let v_xx = q_xx + kt * q_uu * big_k + kt * q_ux + q_ux.transpose() * big_k;
+        value.v_xx[t] = (v_xx + v_xx.transpose()) * 0.5;
+        dv.linear += k.dot(&q_u);
+        dv.quadratic += 0.5 * k.dot(&(q_uu * k));
+    }
+    Some(dv)
+}

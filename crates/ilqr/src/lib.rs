@@ -1,0 +1,27 @@
+//! Plant models and a control-limited iLQR for intention-driven assistive control.
+//!
+//! Models implement [`Dynamics`] (a discrete step and its analytic Jacobians); costs
+//! implement [`Cost`] (value and quadratic expansion per knot); [`Ilqr`] owns only the
+//! algorithm and its preallocated workspace. Conventions (units, state layouts, cost
+//! scaling) are those of the project's SPEC: SI units, pressure in MPa.
+
+pub mod backward_pass;
+pub mod box_qp;
+pub mod cost;
+pub mod dynamics;
+pub mod error;
+pub mod forward_pass;
+pub mod integrator;
+pub mod models;
+pub mod smooth;
+pub mod solution;
+pub mod solver;
+#[cfg(feature = "testing")]
+pub mod testing;
+
+pub use cost::{Cost, CostExpansion, CostWeights, QuadraticCost, TerminalExpansion};
+pub use dynamics::{ControlBounds, Dynamics, Linearization};
+pub use error::Error;
+pub use models::{ArmPam, LinearModel, PamParams, TwoLinkArm, TwoLinkArmParams};
+pub use solution::{Solution, Status, TraceEntry};
+pub use solver::{Ilqr, Settings};

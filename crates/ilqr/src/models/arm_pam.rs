@@ -1,0 +1,117 @@
+//! Two-link arm driven by one flexor PAM per joint (SPEC 3.4), the plant the policies are
+//! optimised for.
+//!
+//! State (8) `[q1, q2, qd1, qd2, P1, P2, Pref1_prev, Pref2_prev]`, control (2)
+//! `[Pref1, Pref2]` (MPa). The last two states carry the previous command, so a cost on
+//! the command rate `(u - x[6..8]) / dt` is an ordinary function of `(x, u)`. Torque comes
+//! from the measured pressures `P`; the command reaches the pressures through the lag.
+
+use nalgebra::{SMatrix, SVector, Vector2};
+
+use super::pam::PamParams;
+use super::two_link_arm::TwoLinkArm;
+use crate::dynamics::{ControlBounds, Dynamics, Linearization};
+use crate::integrator::{positions_velocities, semi_implicit_euler, semi_implicit_euler_jacobian};
+use crate::smooth::clamp_slope;
+use crate::Error;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmPam {
+    arm: TwoLinkArm,
+    /// Shoulder PAM, elbow PAM.
+    pams: [PamParams; 2],
+}
+
+/// Index of `Pref_prev` in the state.
+pub const PREVIOUS_COMMAND: usize = 6;
+
+impl ArmPam {
+    pub fn new(arm: TwoLinkArm, pams: [PamParams; 2]) -> Result<Self, Error> {
+        for p in &pams {
+            p.validate()?;
+        }
+        Ok(Self { arm, pams })
+    }
+
+    pub fn arm(&self) -> &TwoLinkArm {
+        &self.arm
+    }
+
+    pub fn pams(&self) -> &[PamParams; 2] {
+        &self.pams
+    }
+
+    /// PAM joint torques at the state's measured pressures (N m).
+    pub fn pam_torques(&self, x: &SVector<f64, 8>) -> Vector2<f64> {
+        Vector2::new(self.pams[0].torque(x[4], x[0]).torque, self.pams[1].torque(x[5], x[1]).torque)
+    }
+
+    /// One step with an extra joint torque `tau_ext` (the wearer's own, N m) added to the
+    /// PAM torques. `tau_ext` is not part of the optimised control.
+    pub fn step_with_torque(&self, x: &SVector<f64, 8>, u: &SVector<f64, 2>, tau_ext: &Vector2<f64>, dt: f64) -> SVector<f64, 8> {
+        let (q, v) = positions_velocities(x);
+        let tau = self.pam_torques(x) + tau_ext;
+        let a = self.arm.forward_dynamics(&q, &v, &tau);
+        let (q1, v1) = semi_implicit_euler(&q, &v, &a, dt);
+        let p1 = self.pams[0].pressure_step(x[4], u[0], dt).pressure;
+        let p2 = self.pams[1].pressure_step(x[5], u[1], dt).pressure;
+        SVector::<f64, 8>::from([q1[0], q1[1], v1[0], v1[1], p1, p2, self.pams[0].limit(u[0]), self.pams[1].limit(u[1])])
+    }
+
+    /// Step and Jacobians with an extra joint torque (see [`ArmPam::step_with_torque`]).
+    pub fn linearize_with_torque(&self, x: &SVector<f64, 8>, u: &SVector<f64, 2>, tau_ext: &Vector2<f64>, dt: f64) -> Linearization<8, 2> {
+        let (q, v) = positions_velocities(x);
+        let t1 = self.pams[0].torque(x[4], x[0]);
+        let t2 = self.pams[1].torque(x[5], x[1]);
+        let tau = Vector2::new(t1.torque, t2.torque) + tau_ext;
+        let d = self.arm.forward_dynamics_derivatives(&q, &v, &tau);
+        let (q1, v1) = semi_implicit_euler(&q, &v, &d.qdd, dt);
+
+        // da/dx: rigid-body terms plus the PAM torque's dependence on q and P.
+        let mut a_x = SMatrix::<f64, 2, 8>::zeros();
+        let dtau_dq = nalgebra::Matrix2::new(t1.d_angle, 0.0, 0.0, t2.d_angle);
+        let dtau_dp = nalgebra::Matrix2::new(t1.d_pressure, 0.0, 0.0, t2.d_pressure);
+        a_x.fixed_columns_mut::<2>(0).copy_from(&(d.qdd_q + d.qdd_tau * dtau_dq));
+        a_x.fixed_columns_mut::<2>(2).copy_from(&d.qdd_qd);
+        a_x.fixed_columns_mut::<2>(4).copy_from(&(d.qdd_tau * dtau_dp));
+        // The command reaches the torque only through the pressure lag: da/du = 0.
+        let (mech_x, mech_u) = semi_implicit_euler_jacobian::<8, 2>(&a_x, &SMatrix::<f64, 2, 2>::zeros(), dt);
+
+        let mut f_x = SMatrix::<f64, 8, 8>::zeros();
+        let mut f_u = SMatrix::<f64, 8, 2>::zeros();
+        f_x.fixed_rows_mut::<4>(0).copy_from(&mech_x);
+        f_u.fixed_rows_mut::<4>(0).copy_from(&mech_u);
+        let mut x_next = SVector::<f64, 8>::from([q1[0], q1[1], v1[0], v1[1], 0.0, 0.0, 0.0, 0.0]);
+        for j in 0..2 {
+            let pam = &self.pams[j];
+            let s = pam.pressure_step(x[4 + j], u[j], dt);
+            x_next[4 + j] = s.pressure;
+            f_x[(4 + j, 4 + j)] = s.d_pressure;
+            f_u[(4 + j, j)] = s.d_pressure_ref;
+            x_next[PREVIOUS_COMMAND + j] = pam.limit(u[j]);
+            f_u[(PREVIOUS_COMMAND + j, j)] = clamp_slope(u[j], 0.0, pam.p_max);
+        }
+        Linearization { x_next, f_x, f_u }
+    }
+}
+
+impl Dynamics<8, 2> for ArmPam {
+    fn step(&self, x: &SVector<f64, 8>, u: &SVector<f64, 2>, dt: f64) -> SVector<f64, 8> {
+        self.step_with_torque(x, u, &Vector2::zeros(), dt)
+    }
+
+    fn linearize(&self, x: &SVector<f64, 8>, u: &SVector<f64, 2>, dt: f64) -> Linearization<8, 2> {
+        self.linearize_with_torque(x, u, &Vector2::zeros(), dt)
+    }
+
+    fn control_limits(&self) -> ControlBounds<2> {
+        ControlBounds {
+            lo: SVector::<f64, 2>::zeros(),
+            hi: SVector::<f64, 2>::new(self.pams[0].p_max, self.pams[1].p_max),
+        }
+    }
+
+    fn previous_control_offset(&self) -> Option<usize> {
+        Some(PREVIOUS_COMMAND)
+    }
+}

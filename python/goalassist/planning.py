@@ -1,0 +1,190 @@
+"""Optimal control: the SPEC 4 cost, the iLQR solve and the optimal throw policies."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from . import _core
+from . import _validation as v
+from .subject import Subject
+from .throw import ThrowTask
+
+
+@dataclass(frozen=True)
+class Cost:
+    """The SPEC 4 cost family, in its exact units.
+
+    ``running = dt [1/2 (u-u_ref)' R (u-u_ref) + 1/2 du' Rd du + 1/2 (x-x_ref)' Q (x-x_ref)
+    + joint-range penalty]``, ``terminal = 1/2 (x_N - x_target)' Qf (x_N - x_target)``, with
+    ``du = (u_k - u_{k-1}) / dt``. Weights are scalars, diagonals (vectors) or full symmetric
+    PSD matrices; ``None`` switches a term off. ``Rd`` needs a model whose state carries the
+    previous command (``ArmPam``). The range penalty acts on state entries with a finite
+    ``x_min``/``x_max`` (use ``-inf``/``inf`` elsewhere).
+    """
+
+    R: object = None
+    Rd: object = None
+    Q: object = None
+    Qf: object = None
+    x_target: object = None
+    x_ref: object = None
+    u_ref: object = None
+    x_min: object = None
+    x_max: object = None
+    limit_weight: float = 1e4
+    limit_width: float = 0.02
+
+    def as_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class Solution:
+    """An iLQR solution along a horizon of N steps.
+
+    Attributes
+    ----------
+    x : ndarray, shape (N+1, nx)
+        Nominal states.
+    u : ndarray, shape (N, nu)
+        Nominal controls.
+    k : ndarray, shape (N, nu)
+        Feedforward of the final backward pass (about 0 at convergence).
+    K : ndarray, shape (N, nu, nx)
+        Feedback gains (zero rows where a control limit is active).
+    v : ndarray, shape (N+1,)
+        Cost-to-go of the returned trajectory; ``v[0] == cost``.
+    vx : ndarray, shape (N+1, nx)
+    vxx : ndarray, shape (N+1, nx, nx)
+        Value gradient and Hessian at the nominal (final backward pass, mu = 0).
+    cost : float
+    iterations : int
+        Accepted iLQR steps.
+    status : str
+        ``converged``, ``max-iterations``, ``diverged`` or ``non-finite``.
+    dt : float
+        Step (s).
+    trace : dict
+        Per outer iteration: ``cost``, ``mu``, ``step_length`` (0 when rejected).
+    """
+
+    x: np.ndarray
+    u: np.ndarray
+    k: np.ndarray
+    K: np.ndarray
+    v: np.ndarray
+    vx: np.ndarray
+    vxx: np.ndarray
+    cost: float
+    iterations: int
+    status: str
+    dt: float
+    trace: dict = field(repr=False, compare=False)
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def horizon(self) -> int:
+        return self.u.shape[0]
+
+
+def solve(model, x0, cost: Cost, horizon: int, dt: float, u_init=None, u_min=None, u_max=None, max_iter: int = 200, tol: float = 1e-8) -> Solution:
+    """Solve the optimal control problem from `x0` with control-limited iLQR.
+
+    The GIL is released during the solve. The controls stay within ``[u_min, u_max]``
+    intersected with the model's actuator limits (0-0.8 MPa for ``ArmPam``).
+    Bad input raises ``ValueError`` naming the argument; how the solve ended is
+    ``Solution.status``.
+    """
+    if not isinstance(cost, Cost):
+        raise ValueError(f"cost must be a goalassist.Cost, got {type(cost).__name__}")
+    horizon = v.positive_int(horizon, "horizon")
+    max_iter = v.positive_int(max_iter, "max_iter")
+    dt = v.positive(dt, "dt")
+    tol = v.real(tol, "tol")
+    d = _core.solve(model, np.asarray(x0, dtype=np.float64), horizon, dt, cost.as_dict(), u_init, u_min, u_max, max_iter, tol)
+    return Solution(dt=dt, **d)
+
+
+@dataclass(frozen=True)
+class ThrowWeights:
+    """Weights of the paper's throw cost (SPEC 4): terminal ``Ca E_a^2 + Cv E_v^2`` on the
+    release angles and velocities, running ``Cp Pref^2 + Cpd dPref^2``, and the joint range
+    (rad) guarded by the smooth penalty."""
+
+    Ca: float = 1e4
+    Cv: float = 1e3
+    Cp: float = 1.0
+    Cpd: float = 1.0
+    joint_min: tuple[float, float] = (-1.2, 0.1)
+    joint_max: tuple[float, float] = (2.6, 2.4)
+
+    def cost(self, x_target) -> Cost:
+        """The SPEC 4 cost for an 8-state ArmPam throw to `x_target` (4 or 8 entries)."""
+        target = np.zeros(8)
+        target[:4] = np.asarray(x_target, dtype=float)[:4]
+        inf = np.inf
+        return Cost(
+            R=2.0 * self.Cp,
+            Rd=2.0 * self.Cpd,
+            Qf=2.0 * np.array([self.Ca, self.Ca, self.Cv, self.Cv, 0, 0, 0, 0], dtype=float),
+            x_target=target,
+            x_min=np.array([*self.joint_min, -inf, -inf, -inf, -inf, -inf, -inf]),
+            x_max=np.array([*self.joint_max, inf, inf, inf, inf, inf, inf]),
+        )
+
+
+@dataclass(frozen=True)
+class Policy:
+    """An optimal throw: the solution on the plant it was planned for.
+
+    Attributes
+    ----------
+    solution : Solution
+    task : ThrowTask
+    subject : Subject
+    model : ArmPam
+    weights : ThrowWeights
+    """
+
+    solution: Solution
+    task: ThrowTask
+    subject: Subject
+    model: object
+    weights: ThrowWeights
+
+    @property
+    def release_state(self) -> np.ndarray:
+        """Simulated state at release (the final knot), `[q1, q2, qd1, qd2]`."""
+        return self.solution.x[-1, :4]
+
+    @property
+    def release_error(self) -> np.ndarray:
+        """`|release_state - target|`, shape (4,)."""
+        return np.abs(self.release_state - self.task.release_target(self.subject))
+
+
+def plan_throw(subject: Subject, task: ThrowTask, weights: ThrowWeights | None = None, pam=None, u_init=None, max_iter: int = 500) -> Policy:
+    """The optimal ArmPam policy from the task's start to its release target.
+
+    Pressures are limited to 0-0.8 MPa; the joints are kept in ``weights``' range. The
+    default warm start is a constant 0.1 MPa, which lifts the arm off gravity.
+    """
+    weights = weights or ThrowWeights()
+    model = _core.ArmPam(subject, pam)
+    if u_init is None:
+        u_init = np.full((task.horizon, 2), 0.1)
+    sol = solve(
+        model,
+        task.start_state(),
+        weights.cost(task.release_target(subject)),
+        task.horizon,
+        task.dt,
+        u_init=u_init,
+        max_iter=max_iter,
+    )
+    return Policy(solution=sol, task=task, subject=subject, model=model, weights=weights)

@@ -1,0 +1,122 @@
+//! numpy <-> nalgebra. The only module that knows both: inputs are checked for shape and
+//! finiteness here and named in the error; outputs are C-ordered float64 arrays.
+
+use nalgebra::{SMatrix, SVector};
+use numpy::{AllowTypeChange, PyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::value_error;
+
+/// Any array-like as a float64 array, or a `ValueError` naming `name`.
+pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    obj.extract::<PyArrayLikeDyn<'py, f64, AllowTypeChange>>()
+        .or_else(|_| value_error(format!("{name} must be an array of floats")))
+}
+
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        s => format!("({})", s.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// Row-major values of an array of exactly `shape`, all finite.
+pub fn values(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let a = array(obj, name)?;
+    if a.shape() != shape {
+        return value_error(format!("{name} must have shape {}, got {}", shape_str(shape), shape_str(a.shape())));
+    }
+    let v: Vec<f64> = a.as_array().iter().copied().collect(); // logical (C) order, any strides
+    if !v.iter().all(|x| x.is_finite()) {
+        return value_error(format!("{name} must be finite (no NaN or inf)"));
+    }
+    Ok(v)
+}
+
+pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
+    Ok(SVector::from_row_slice(&values(obj, name, &[N])?))
+}
+
+pub fn matrix<const R: usize, const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SMatrix<f64, R, C>> {
+    Ok(SMatrix::from_row_slice(&values(obj, name, &[R, C])?))
+}
+
+/// `N` rows of an `(N, D)` array.
+pub fn trajectory<const D: usize>(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyResult<Vec<SVector<f64, D>>> {
+    let v = values(obj, name, &[rows, D])?;
+    Ok(v.chunks_exact(D).map(SVector::from_row_slice).collect())
+}
+
+/// A weight: `None` is zero, a scalar `s` is `s I`, a vector is a diagonal, a matrix is itself.
+pub fn weight<const N: usize>(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<SMatrix<f64, N, N>> {
+    let Some(obj) = obj else { return Ok(SMatrix::zeros()) };
+    let a = array(obj, name)?;
+    let v: Vec<f64> = a.as_array().iter().copied().collect();
+    if !v.iter().all(|x| x.is_finite()) {
+        return value_error(format!("{name} must be finite (no NaN or inf)"));
+    }
+    match a.shape() {
+        [] => Ok(SMatrix::identity() * v[0]),
+        [n] if *n == N => Ok(SMatrix::from_diagonal(&SVector::from_row_slice(&v))),
+        [r, c] if *r == N && *c == N => Ok(SMatrix::from_row_slice(&v)),
+        s => value_error(format!("{name} must be a scalar, shape ({N},) or ({N}, {N}), got {}", shape_str(s))),
+    }
+}
+
+/// An optional vector that may hold infinities (bounds): NaN is refused.
+pub fn bound_vector<const N: usize>(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<SVector<f64, N>> {
+    let Some(obj) = obj else { return Ok(SVector::repeat(default)) };
+    let a = array(obj, name)?;
+    let v: Vec<f64> = a.as_array().iter().copied().collect();
+    let v = match a.shape() {
+        [] => vec![v[0]; N],
+        [n] if *n == N => v,
+        s => return value_error(format!("{name} must be a scalar or have shape ({N},), got {}", shape_str(s))),
+    };
+    if v.iter().any(|x| x.is_nan()) {
+        return value_error(format!("{name} must not contain NaN"));
+    }
+    Ok(SVector::from_row_slice(&v))
+}
+
+pub fn vector_out<'py, const N: usize>(py: Python<'py>, v: &SVector<f64, N>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// `(R, C)` C-ordered (nalgebra stores column-major).
+pub fn matrix_out<'py, const R: usize, const C: usize>(py: Python<'py>, m: &SMatrix<f64, R, C>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mut out = Vec::with_capacity(R * C);
+    for r in 0..R {
+        for c in 0..C {
+            out.push(m[(r, c)]);
+        }
+    }
+    PyArray::from_vec(py, out).reshape([R, C])
+}
+
+/// `(T, N)` from `T` vectors.
+pub fn trajectory_out<'py, const N: usize>(py: Python<'py>, xs: &[SVector<f64, N>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let out: Vec<f64> = xs.iter().flat_map(|x| x.iter().copied()).collect();
+    PyArray::from_vec(py, out).reshape([xs.len(), N])
+}
+
+/// `(T, R, C)` C-ordered from `T` matrices.
+pub fn matrices_out<'py, const R: usize, const C: usize>(py: Python<'py>, ms: &[SMatrix<f64, R, C>]) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let mut out = Vec::with_capacity(ms.len() * R * C);
+    for m in ms {
+        for r in 0..R {
+            for c in 0..C {
+                out.push(m[(r, c)]);
+            }
+        }
+    }
+    PyArray::from_vec(py, out).reshape([ms.len(), R, C])
+}
+
+pub fn positive_dt(dt: f64) -> PyResult<f64> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(dt)
+    } else {
+        value_error(format!("dt must be finite and > 0, got {dt}"))
+    }
+}

@@ -1,0 +1,17 @@
+//! `goalassist._core`: thin pyo3 bindings over the pure crates `ilqr` and `lbc`.
+//! Each file converts one concept; logic lives in the crates.
+
+mod convert;
+mod errors;
+mod models;
+mod solve;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+mod _core {
+    #[pymodule_export]
+    use crate::models::{PyArmPam, PyLinearModel, PyPamParams, PyTwoLinkArm};
+    #[pymodule_export]
+    use crate::solve::solve;
+}

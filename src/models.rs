@@ -1,0 +1,585 @@
+//! Python classes for the plant models: `TwoLinkArm`, `PamParams`, `ArmPam`, `LinearModel`.
+
+use ilqr::{ArmPam, Dynamics, LinearModel, PamParams, TwoLinkArm, TwoLinkArmParams};
+use nalgebra::{SVector, Vector2};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use crate::convert::{matrix, matrix_out, positive_dt, trajectory, trajectory_out, values, vector, vector_out};
+use crate::errors::{value_error, PyResultExt};
+use numpy::PyUntypedArrayMethods;
+
+fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 2]> {
+    let v = values(obj, name, &[2])?;
+    Ok([v[0], v[1]])
+}
+
+pub fn step_impl<'py, M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
+    py: Python<'py>,
+    m: &M,
+    x: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (x, u, dt) = (vector::<NX>(x, "x")?, vector::<NU>(u, "u")?, positive_dt(dt)?);
+    Ok(vector_out(py, &m.step(&x, &u, dt)))
+}
+
+pub fn jacobians_impl<'py, M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
+    py: Python<'py>,
+    m: &M,
+    x: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let (x, u, dt) = (vector::<NX>(x, "x")?, vector::<NU>(u, "u")?, positive_dt(dt)?);
+    let lin = m.linearize(&x, &u, dt);
+    Ok((matrix_out(py, &lin.f_x)?, matrix_out(py, &lin.f_u)?))
+}
+
+fn controls<const NU: usize>(us: &Bound<'_, PyAny>) -> PyResult<Vec<SVector<f64, NU>>> {
+    let n = crate::convert::array(us, "us")?.shape().first().copied().unwrap_or(0);
+    if n == 0 {
+        return value_error(format!("us must have shape (N, {NU}) with N >= 1"));
+    }
+    trajectory::<NU>(us, "us", n)
+}
+
+pub fn rollout_impl<'py, M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
+    py: Python<'py>,
+    m: &M,
+    x0: &Bound<'py, PyAny>,
+    us: &Bound<'py, PyAny>,
+    dt: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (x0, us, dt) = (vector::<NX>(x0, "x0")?, controls::<NU>(us)?, positive_dt(dt)?);
+    let mut xs = Vec::with_capacity(us.len() + 1);
+    xs.push(x0);
+    for u in &us {
+        let next = m.step(xs.last().unwrap(), u, dt);
+        xs.push(next);
+    }
+    trajectory_out(py, &xs)
+}
+
+/// Rigid two-link arm (SPEC 3.1). State `[q1, q2, qd1, qd2]`, control `[tau1, tau2]` (N m).
+#[pyclass(name = "TwoLinkArm", module = "goalassist._core", frozen)]
+#[derive(Clone)]
+pub struct PyTwoLinkArm {
+    pub inner: TwoLinkArm,
+}
+
+#[pymethods]
+impl PyTwoLinkArm {
+    #[new]
+    #[pyo3(signature = (masses, lengths, coms, inertias, gravity = 9.81, damping = None))]
+    fn new(
+        masses: &Bound<'_, PyAny>,
+        lengths: &Bound<'_, PyAny>,
+        coms: &Bound<'_, PyAny>,
+        inertias: &Bound<'_, PyAny>,
+        gravity: f64,
+        damping: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let damping = match damping {
+            Some(d) => pair(d, "damping")?,
+            None => [0.0, 0.0],
+        };
+        let p = TwoLinkArmParams {
+            masses: pair(masses, "masses")?,
+            lengths: pair(lengths, "lengths")?,
+            coms: pair(coms, "coms")?,
+            inertias: pair(inertias, "inertias")?,
+            gravity,
+            damping,
+        };
+        Ok(Self { inner: TwoLinkArm::new(p).py()? })
+    }
+
+    #[getter]
+    fn nx(&self) -> usize {
+        4
+    }
+    #[getter]
+    fn nu(&self) -> usize {
+        2
+    }
+    #[getter]
+    fn masses(&self) -> (f64, f64) {
+        let [a, b] = self.inner.params().masses;
+        (a, b)
+    }
+    #[getter]
+    fn lengths(&self) -> (f64, f64) {
+        let [a, b] = self.inner.params().lengths;
+        (a, b)
+    }
+    #[getter]
+    fn coms(&self) -> (f64, f64) {
+        let [a, b] = self.inner.params().coms;
+        (a, b)
+    }
+    #[getter]
+    fn inertias(&self) -> (f64, f64) {
+        let [a, b] = self.inner.params().inertias;
+        (a, b)
+    }
+    #[getter]
+    fn gravity(&self) -> f64 {
+        self.inner.params().gravity
+    }
+    #[getter]
+    fn damping(&self) -> (f64, f64) {
+        let [a, b] = self.inner.params().damping;
+        (a, b)
+    }
+
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd, tau) = (vector::<2>(q, "q")?, vector::<2>(qd, "qd")?, vector::<2>(tau, "tau")?);
+        Ok(vector_out(py, &self.inner.forward_dynamics(&q, &qd, &tau)))
+    }
+
+    fn mass_matrix<'py>(&self, py: Python<'py>, q2: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if !q2.is_finite() {
+            return value_error("q2 must be finite");
+        }
+        matrix_out(py, &self.inner.mass_matrix(q2))
+    }
+
+    fn hand_position<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vector_out(py, &self.inner.hand_position(&vector::<2>(q, "q")?)))
+    }
+
+    fn step<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        step_impl(py, &self.inner, x, u, dt)
+    }
+
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        jacobians_impl(py, &self.inner, x, u, dt)
+    }
+
+    fn rollout<'py>(&self, py: Python<'py>, x0: &Bound<'py, PyAny>, us: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rollout_impl(py, &self.inner, x0, us, dt)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let s = slf.get();
+        let args = (s.masses(), s.lengths(), s.coms(), s.inertias(), s.gravity(), s.damping());
+        Ok((slf.get_type().into_any(), args.into_pyobject(slf.py())?))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.inner.params();
+        format!(
+            "TwoLinkArm(masses={:?}, lengths={:?}, coms={:?}, inertias={:?}, gravity={}, damping={:?})",
+            p.masses, p.lengths, p.coms, p.inertias, p.gravity, p.damping
+        )
+    }
+}
+
+/// One McKibben PAM on a pulley (SPEC 3.3). Angles in rad, lengths in m, pressure in MPa.
+#[pyclass(name = "PamParams", module = "goalassist._core", frozen)]
+#[derive(Clone)]
+pub struct PyPamParams {
+    pub inner: PamParams,
+}
+
+#[pymethods]
+impl PyPamParams {
+    #[new]
+    #[pyo3(signature = (alpha0 = None, k = None, l0 = None, r0 = None, rp = None, q0 = None, eps0 = None,
+                        eps_max = None, p_max = None, tc_rise = None, tc_fall = None, kappa = None, slack_width = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        alpha0: Option<f64>,
+        k: Option<f64>,
+        l0: Option<f64>,
+        r0: Option<f64>,
+        rp: Option<f64>,
+        q0: Option<f64>,
+        eps0: Option<f64>,
+        eps_max: Option<f64>,
+        p_max: Option<f64>,
+        tc_rise: Option<f64>,
+        tc_fall: Option<f64>,
+        kappa: Option<f64>,
+        slack_width: Option<f64>,
+    ) -> PyResult<Self> {
+        let d = PamParams::default();
+        let p = PamParams {
+            alpha0: alpha0.unwrap_or(d.alpha0),
+            k: k.unwrap_or(d.k),
+            l0: l0.unwrap_or(d.l0),
+            r0: r0.unwrap_or(d.r0),
+            rp: rp.unwrap_or(d.rp),
+            q0: q0.unwrap_or(d.q0),
+            eps0: eps0.unwrap_or(d.eps0),
+            eps_max: eps_max.unwrap_or(d.eps_max),
+            p_max: p_max.unwrap_or(d.p_max),
+            tc_rise: tc_rise.unwrap_or(d.tc_rise),
+            tc_fall: tc_fall.unwrap_or(d.tc_fall),
+            kappa: kappa.unwrap_or(d.kappa),
+            slack_width: slack_width.unwrap_or(d.slack_width),
+        };
+        p.validate().py()?;
+        Ok(Self { inner: p })
+    }
+
+    #[getter]
+    fn alpha0(&self) -> f64 {
+        self.inner.alpha0
+    }
+    #[getter]
+    fn k(&self) -> f64 {
+        self.inner.k
+    }
+    #[getter]
+    fn l0(&self) -> f64 {
+        self.inner.l0
+    }
+    #[getter]
+    fn r0(&self) -> f64 {
+        self.inner.r0
+    }
+    #[getter]
+    fn rp(&self) -> f64 {
+        self.inner.rp
+    }
+    #[getter]
+    fn q0(&self) -> f64 {
+        self.inner.q0
+    }
+    #[getter]
+    fn eps0(&self) -> f64 {
+        self.inner.eps0
+    }
+    #[getter]
+    fn eps_max(&self) -> f64 {
+        self.inner.eps_max
+    }
+    #[getter]
+    fn p_max(&self) -> f64 {
+        self.inner.p_max
+    }
+    #[getter]
+    fn tc_rise(&self) -> f64 {
+        self.inner.tc_rise
+    }
+    #[getter]
+    fn tc_fall(&self) -> f64 {
+        self.inner.tc_fall
+    }
+    #[getter]
+    fn kappa(&self) -> f64 {
+        self.inner.kappa
+    }
+    #[getter]
+    fn slack_width(&self) -> f64 {
+        self.inner.slack_width
+    }
+
+    /// Contraction at joint angle `q` (clamped) and its derivative.
+    fn contraction(&self, q: f64) -> (f64, f64) {
+        self.inner.contraction(q)
+    }
+
+    /// Tondu-Lopez force (N) at pressure `p` (MPa) and contraction `eps`: `(F, dF/dp, dF/deps)`.
+    fn force(&self, p: f64, eps: f64) -> (f64, f64, f64) {
+        self.inner.force(p, eps)
+    }
+
+    /// Joint torque (N m) at measured pressure `p` and angle `q`: `(tau, dtau/dp, dtau/dq)`.
+    fn torque(&self, p: f64, q: f64) -> (f64, f64, f64) {
+        let t = self.inner.torque(p, q);
+        (t.torque, t.d_pressure, t.d_angle)
+    }
+
+    /// One pressure-lag step: `(P', dP'/dP, dP'/dPref)`, always within `[0, p_max]`.
+    fn pressure_step(&self, p: f64, p_ref: f64, dt: f64) -> PyResult<(f64, f64, f64)> {
+        let s = self.inner.pressure_step(p, p_ref, positive_dt(dt)?);
+        Ok((s.pressure, s.d_pressure, s.d_pressure_ref))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let p = &slf.get().inner;
+        let args = [
+            p.alpha0, p.k, p.l0, p.r0, p.rp, p.q0, p.eps0, p.eps_max, p.p_max, p.tc_rise, p.tc_fall, p.kappa, p.slack_width,
+        ];
+        Ok((slf.get_type().into_any(), PyTuple::new(slf.py(), args)?))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("{:?}", self.inner).replace("PamParams {", "PamParams(").replace(" }", ")").replace(": ", "=")
+    }
+}
+
+/// Two-link arm with one flexor PAM per joint (SPEC 3.4).
+#[pyclass(name = "ArmPam", module = "goalassist._core", frozen)]
+#[derive(Clone)]
+pub struct PyArmPam {
+    pub inner: ArmPam,
+}
+
+fn extract_arm(obj: &Bound<'_, PyAny>) -> PyResult<TwoLinkArm> {
+    if let Ok(arm) = obj.cast::<PyTwoLinkArm>() {
+        return Ok(arm.get().inner);
+    }
+    // A Subject (or anything with .arm() returning a TwoLinkArm).
+    if let Ok(made) = obj.call_method0("arm") {
+        if let Ok(arm) = made.cast::<PyTwoLinkArm>() {
+            return Ok(arm.get().inner);
+        }
+    }
+    value_error("arm must be a TwoLinkArm or a Subject")
+}
+
+fn extract_pams(obj: Option<&Bound<'_, PyAny>>) -> PyResult<[PamParams; 2]> {
+    let Some(obj) = obj else { return Ok([PamParams::default(); 2]) };
+    if let Ok(p) = obj.cast::<PyPamParams>() {
+        return Ok([p.get().inner; 2]);
+    }
+    if let Ok((a, b)) = obj.extract::<(Bound<'_, PyPamParams>, Bound<'_, PyPamParams>)>() {
+        return Ok([a.get().inner, b.get().inner]);
+    }
+    value_error("pam must be a PamParams or a (shoulder, elbow) pair of them")
+}
+
+fn torque_ext(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vector2<f64>> {
+    match obj {
+        Some(t) => vector::<2>(t, "tau_ext"),
+        None => Ok(Vector2::zeros()),
+    }
+}
+
+#[pymethods]
+impl PyArmPam {
+    #[new]
+    #[pyo3(signature = (arm, pam = None))]
+    fn new(arm: &Bound<'_, PyAny>, pam: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        Ok(Self { inner: ArmPam::new(extract_arm(arm)?, extract_pams(pam)?).py()? })
+    }
+
+    #[getter]
+    fn nx(&self) -> usize {
+        8
+    }
+    #[getter]
+    fn nu(&self) -> usize {
+        2
+    }
+    #[getter]
+    fn arm(&self) -> PyTwoLinkArm {
+        PyTwoLinkArm { inner: *self.inner.arm() }
+    }
+    #[getter]
+    fn pams(&self) -> (PyPamParams, PyPamParams) {
+        let [a, b] = *self.inner.pams();
+        (PyPamParams { inner: a }, PyPamParams { inner: b })
+    }
+    /// Actuator limits of the command (MPa).
+    #[getter]
+    fn u_min<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_out(py, &self.inner.control_limits().lo)
+    }
+    #[getter]
+    fn u_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_out(py, &self.inner.control_limits().hi)
+    }
+
+    /// PAM joint torques (N m) at the state's measured pressures.
+    fn pam_torques<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vector_out(py, &self.inner.pam_torques(&vector::<8>(x, "x")?)))
+    }
+
+    /// One step; `tau_ext` (N m) is an extra joint torque such as the wearer's own.
+    #[pyo3(signature = (x, u, dt, tau_ext = None))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        tau_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (x, u, dt, t) = (vector::<8>(x, "x")?, vector::<2>(u, "u")?, positive_dt(dt)?, torque_ext(tau_ext)?);
+        Ok(vector_out(py, &self.inner.step_with_torque(&x, &u, &t, dt)))
+    }
+
+    #[pyo3(signature = (x, u, dt, tau_ext = None))]
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        tau_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (x, u, dt, t) = (vector::<8>(x, "x")?, vector::<2>(u, "u")?, positive_dt(dt)?, torque_ext(tau_ext)?);
+        let lin = self.inner.linearize_with_torque(&x, &u, &t, dt);
+        Ok((matrix_out(py, &lin.f_x)?, matrix_out(py, &lin.f_u)?))
+    }
+
+    /// Open-loop rollout; `tau_ext` is an optional `(N, 2)` torque sequence.
+    #[pyo3(signature = (x0, us, dt, tau_ext = None))]
+    fn rollout<'py>(
+        &self,
+        py: Python<'py>,
+        x0: &Bound<'py, PyAny>,
+        us: &Bound<'py, PyAny>,
+        dt: f64,
+        tau_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (x0, us, dt) = (vector::<8>(x0, "x0")?, controls::<2>(us)?, positive_dt(dt)?);
+        let taus = match tau_ext {
+            Some(t) => trajectory::<2>(t, "tau_ext", us.len())?,
+            None => vec![Vector2::zeros(); us.len()],
+        };
+        let mut xs = Vec::with_capacity(us.len() + 1);
+        xs.push(x0);
+        for (u, t) in us.iter().zip(&taus) {
+            let next = self.inner.step_with_torque(xs.last().unwrap(), u, t, dt);
+            xs.push(next);
+        }
+        trajectory_out(py, &xs)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let s = slf.get();
+        Ok((slf.get_type().into_any(), (s.arm(), s.pams()).into_pyobject(slf.py())?))
+    }
+}
+
+/// `x' = A x + B u`, for the supported sizes `(nx, nu)`.
+#[derive(Clone, Copy)]
+pub enum AnyLinear {
+    L11(LinearModel<1, 1>),
+    L21(LinearModel<2, 1>),
+    L22(LinearModel<2, 2>),
+    L42(LinearModel<4, 2>),
+}
+
+pub const LINEAR_SIZES: &str = "(1, 1), (2, 1), (2, 2), (4, 2)";
+
+/// Run `$body` with `$m` bound to the concrete model and `$nx`/`$nu` to its sizes.
+#[macro_export]
+macro_rules! with_linear {
+    ($lin:expr, $m:ident => $body:expr) => {
+        match $lin {
+            $crate::models::AnyLinear::L11($m) => $body,
+            $crate::models::AnyLinear::L21($m) => $body,
+            $crate::models::AnyLinear::L22($m) => $body,
+            $crate::models::AnyLinear::L42($m) => $body,
+        }
+    };
+}
+
+#[pyclass(name = "LinearModel", module = "goalassist._core", frozen)]
+#[derive(Clone)]
+pub struct PyLinearModel {
+    pub inner: AnyLinear,
+}
+
+fn linear<const NX: usize, const NU: usize>(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<LinearModel<NX, NU>> {
+    LinearModel::new(matrix::<NX, NX>(a, "A")?, matrix::<NX, NU>(b, "B")?).py()
+}
+
+#[pymethods]
+impl PyLinearModel {
+    #[new]
+    #[allow(non_snake_case)]
+    fn new(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let sa = crate::convert::array(A, "A")?.shape().to_vec();
+        let sb = crate::convert::array(B, "B")?.shape().to_vec();
+        if sa.len() != 2 || sa[0] != sa[1] {
+            return value_error(format!("A must be square (nx, nx), got shape {sa:?}"));
+        }
+        if sb.len() != 2 || sb[0] != sa[0] {
+            return value_error(format!("B must have shape ({}, nu), got {sb:?}", sa[0]));
+        }
+        let inner = match (sa[0], sb[1]) {
+            (1, 1) => AnyLinear::L11(linear(A, B)?),
+            (2, 1) => AnyLinear::L21(linear(A, B)?),
+            (2, 2) => AnyLinear::L22(linear(A, B)?),
+            (4, 2) => AnyLinear::L42(linear(A, B)?),
+            (nx, nu) => return value_error(format!("LinearModel of size (nx, nu) = ({nx}, {nu}) is not supported; supported: {LINEAR_SIZES}")),
+        };
+        Ok(Self { inner })
+    }
+
+    #[getter]
+    fn nx(&self) -> usize {
+        with_linear!(&self.inner, m => m.a.nrows())
+    }
+    #[getter]
+    fn nu(&self) -> usize {
+        with_linear!(&self.inner, m => m.b.ncols())
+    }
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_linear!(&self.inner, m => matrix_out(py, &m.a))
+    }
+    #[getter(B)]
+    fn b<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_linear!(&self.inner, m => matrix_out(py, &m.b))
+    }
+
+    fn step<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_linear!(&self.inner, m => step_impl(py, m, x, u, dt))
+    }
+
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        with_linear!(&self.inner, m => jacobians_impl(py, m, x, u, dt))
+    }
+
+    fn rollout<'py>(&self, py: Python<'py>, x0: &Bound<'py, PyAny>, us: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_linear!(&self.inner, m => rollout_impl(py, m, x0, us, dt))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let s = slf.get();
+        let py = slf.py();
+        Ok((slf.get_type().into_any(), (s.a(py)?, s.b(py)?).into_pyobject(py)?))
+    }
+}
+
+/// A Python model as a concrete Rust model.
+#[derive(Clone, Copy)]
+pub enum AnyModel {
+    Arm(TwoLinkArm),
+    ArmPam(ArmPam),
+    Linear(AnyLinear),
+}
+
+impl AnyModel {
+    pub fn extract(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(m) = obj.cast::<PyTwoLinkArm>() {
+            return Ok(AnyModel::Arm(m.get().inner));
+        }
+        if let Ok(m) = obj.cast::<PyArmPam>() {
+            return Ok(AnyModel::ArmPam(m.get().inner));
+        }
+        if let Ok(m) = obj.cast::<PyLinearModel>() {
+            return Ok(AnyModel::Linear(m.get().inner));
+        }
+        value_error("model must be a TwoLinkArm, ArmPam or LinearModel")
+    }
+}

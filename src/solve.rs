@@ -1,0 +1,144 @@
+//! `_core.solve`: one iLQR solve of a model under the SPEC 4 cost, GIL released.
+
+use ilqr::{ControlBounds, CostWeights, Dynamics, Ilqr, QuadraticCost, Settings, Solution};
+use nalgebra::SVector;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{bound_vector, matrices_out, positive_dt, trajectory, trajectory_out, vector, weight};
+use crate::errors::{value_error, PyResultExt};
+use crate::models::AnyModel;
+use crate::with_linear;
+
+/// Python-side arguments of a solve, before the sizes are known.
+pub struct SolveArgs<'py> {
+    pub x0: Bound<'py, PyAny>,
+    pub horizon: usize,
+    pub dt: f64,
+    pub cost: &'py Bound<'py, PyDict>,
+    pub u_init: Option<Bound<'py, PyAny>>,
+    pub u_min: Option<Bound<'py, PyAny>>,
+    pub u_max: Option<Bound<'py, PyAny>>,
+    pub settings: Settings,
+}
+
+fn item<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    Ok(d.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+/// Build the SPEC 4 cost for a model from the cost dictionary (`R`, `Rd`, `Q`, `Qf`, ...).
+pub fn cost_for<M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(m: &M, d: &Bound<'_, PyDict>) -> PyResult<QuadraticCost<NX, NU>> {
+    let known = ["R", "Rd", "Q", "Qf", "x_target", "x_ref", "u_ref", "x_min", "x_max", "limit_weight", "limit_width"];
+    for key in d.keys() {
+        let k: String = key.extract()?;
+        if !known.contains(&k.as_str()) {
+            return value_error(format!("unknown cost term {k:?}; known: {}", known.join(", ")));
+        }
+    }
+    let vec_or_zero = |key: &str| -> PyResult<SVector<f64, NX>> {
+        match item(d, key)? {
+            Some(v) => vector::<NX>(&v, key),
+            None => Ok(SVector::zeros()),
+        }
+    };
+    let defaults = CostWeights::<NX, NU>::default();
+    let w = CostWeights {
+        r: weight::<NU>(item(d, "R")?.as_ref(), "R")?,
+        rd: weight::<NU>(item(d, "Rd")?.as_ref(), "Rd")?,
+        q: weight::<NX>(item(d, "Q")?.as_ref(), "Q")?,
+        qf: weight::<NX>(item(d, "Qf")?.as_ref(), "Qf")?,
+        x_target: vec_or_zero("x_target")?,
+        x_ref: vec_or_zero("x_ref")?,
+        u_ref: match item(d, "u_ref")? {
+            Some(v) => vector::<NU>(&v, "u_ref")?,
+            None => SVector::zeros(),
+        },
+        x_min: bound_vector::<NX>(item(d, "x_min")?.as_ref(), "x_min", f64::NEG_INFINITY)?,
+        x_max: bound_vector::<NX>(item(d, "x_max")?.as_ref(), "x_max", f64::INFINITY)?,
+        limit_weight: item(d, "limit_weight")?.map(|v| v.extract()).transpose()?.unwrap_or(defaults.limit_weight),
+        limit_width: item(d, "limit_width")?.map(|v| v.extract()).transpose()?.unwrap_or(defaults.limit_width),
+    };
+    QuadraticCost::new(w, m.previous_control_offset()).py()
+}
+
+/// The user's bounds inside the actuator's.
+pub fn bounds_for<M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
+    m: &M,
+    u_min: Option<&Bound<'_, PyAny>>,
+    u_max: Option<&Bound<'_, PyAny>>,
+) -> PyResult<ControlBounds<NU>> {
+    let lo = bound_vector::<NU>(u_min, "u_min", f64::NEG_INFINITY)?;
+    let hi = bound_vector::<NU>(u_max, "u_max", f64::INFINITY)?;
+    ControlBounds::new(lo, hi).py()?.intersect(&m.control_limits()).py()
+}
+
+fn solution_dict<'py, const NX: usize, const NU: usize>(py: Python<'py>, s: &Solution<NX, NU>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("x", trajectory_out(py, &s.x)?)?;
+    d.set_item("u", trajectory_out(py, &s.u)?)?;
+    d.set_item("k", trajectory_out(py, &s.gains.feedforward)?)?;
+    d.set_item("K", matrices_out(py, &s.gains.feedback)?)?;
+    d.set_item("v", numpy::PyArray1::from_slice(py, &s.v))?;
+    d.set_item("vx", trajectory_out(py, &s.value.v_x)?)?;
+    d.set_item("vxx", matrices_out(py, &s.value.v_xx)?)?;
+    d.set_item("cost", s.cost)?;
+    d.set_item("iterations", s.iterations)?;
+    d.set_item("status", s.status.as_str())?;
+    let trace = PyDict::new(py);
+    trace.set_item("cost", s.trace.iter().map(|t| t.cost).collect::<Vec<_>>())?;
+    trace.set_item("mu", s.trace.iter().map(|t| t.mu).collect::<Vec<_>>())?;
+    trace.set_item("step_length", s.trace.iter().map(|t| t.step_length).collect::<Vec<_>>())?;
+    d.set_item("trace", trace)?;
+    Ok(d)
+}
+
+fn solve_typed<'py, M, const NX: usize, const NU: usize>(py: Python<'py>, model: M, a: &SolveArgs<'py>) -> PyResult<Bound<'py, PyDict>>
+where
+    M: Dynamics<NX, NU> + Clone,
+{
+    let x0 = vector::<NX>(&a.x0, "x0")?;
+    let cost = cost_for(&model, a.cost)?;
+    let bounds = bounds_for(&model, a.u_min.as_ref(), a.u_max.as_ref())?;
+    let u_init = a.u_init.as_ref().map(|u| trajectory::<NU>(u, "u_init", a.horizon)).transpose()?;
+    let (horizon, dt, settings) = (a.horizon, a.dt, a.settings);
+    let solution = py.detach(move || -> Result<Solution<NX, NU>, ilqr::Error> {
+        let mut solver = Ilqr::new(model, cost, horizon, dt, bounds, settings)?;
+        Ok(solver.solve(&x0, u_init.as_deref())?.clone())
+    });
+    solution_dict(py, &solution.py()?)
+}
+
+/// Solve `min cost` from `x0` over `horizon` steps of `dt`; returns a dict of arrays.
+#[pyfunction]
+#[pyo3(signature = (model, x0, horizon, dt, cost, u_init = None, u_min = None, u_max = None, max_iter = 200, tol = 1e-8))]
+#[allow(clippy::too_many_arguments)]
+pub fn solve<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    x0: Bound<'py, PyAny>,
+    horizon: i64,
+    dt: f64,
+    cost: &'py Bound<'py, PyDict>,
+    u_init: Option<Bound<'py, PyAny>>,
+    u_min: Option<Bound<'py, PyAny>>,
+    u_max: Option<Bound<'py, PyAny>>,
+    max_iter: i64,
+    tol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if horizon < 1 {
+        return value_error(format!("horizon must be >= 1, got {horizon}"));
+    }
+    if max_iter < 1 {
+        return value_error(format!("max_iter must be >= 1, got {max_iter}"));
+    }
+    if !(tol.is_finite() && tol >= 0.0) {
+        return value_error(format!("tol must be finite and >= 0, got {tol}"));
+    }
+    let settings = Settings { max_iter: max_iter as usize, tol_cost: tol, tol_feedforward: tol, ..Settings::default() };
+    let args = SolveArgs { x0, horizon: horizon as usize, dt: positive_dt(dt)?, cost, u_init, u_min, u_max, settings };
+    match AnyModel::extract(model)? {
+        AnyModel::Arm(m) => solve_typed::<_, 4, 2>(py, m, &args),
+        AnyModel::ArmPam(m) => solve_typed::<_, 8, 2>(py, m, &args),
+        AnyModel::Linear(lin) => with_linear!(lin, m => solve_typed(py, m, &args)),
+    }
+}
