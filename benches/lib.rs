@@ -1,2 +1,4 @@
-//! Shared set-up for the criterion benches: the default subject's plant, built in Rust
-//! with the same numbers as `goalassist.Subject()` (checked by `tests/test_defaults.py`).
+//! Shared set-up for the criterion benches: the default subject's plant and throw problem
+//! (the numbers `goalassist.Subject()` computes; `tests/test_defaults.py` checks them).
+
+pub use ilqr::testing::{default_arm_pam, throw_problem, throw_warm_start, RELEASE_TARGETS};

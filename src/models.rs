@@ -64,8 +64,8 @@ pub fn rollout_impl<'py, M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
 }
 
 /// Rigid two-link arm (SPEC 3.1). State `[q1, q2, qd1, qd2]`, control `[tau1, tau2]` (N m).
-#[pyclass(name = "TwoLinkArm", module = "goalassist._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "TwoLinkArm", module = "goalassist._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyTwoLinkArm {
     pub inner: TwoLinkArm,
 }
@@ -183,16 +183,22 @@ impl PyTwoLinkArm {
 
     fn __repr__(&self) -> String {
         let p = self.inner.params();
+        let t = |v: [f64; 2]| format!("({:?}, {:?})", v[0], v[1]);
         format!(
-            "TwoLinkArm(masses={:?}, lengths={:?}, coms={:?}, inertias={:?}, gravity={}, damping={:?})",
-            p.masses, p.lengths, p.coms, p.inertias, p.gravity, p.damping
+            "TwoLinkArm(masses={}, lengths={}, coms={}, inertias={}, gravity={:?}, damping={})",
+            t(p.masses),
+            t(p.lengths),
+            t(p.coms),
+            t(p.inertias),
+            p.gravity,
+            t(p.damping)
         )
     }
 }
 
 /// One McKibben PAM on a pulley (SPEC 3.3). Angles in rad, lengths in m, pressure in MPa.
-#[pyclass(name = "PamParams", module = "goalassist._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "PamParams", module = "goalassist._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyPamParams {
     pub inner: PamParams,
 }
@@ -322,13 +328,18 @@ impl PyPamParams {
     }
 
     fn __repr__(&self) -> String {
-        format!("{:?}", self.inner).replace("PamParams {", "PamParams(").replace(" }", ")").replace(": ", "=")
+        let p = &self.inner;
+        format!(
+            "PamParams(alpha0={:?}, k={:?}, l0={:?}, r0={:?}, rp={:?}, q0={:?}, eps0={:?}, eps_max={:?}, p_max={:?}, \
+             tc_rise={:?}, tc_fall={:?}, kappa={:?}, slack_width={:?})",
+            p.alpha0, p.k, p.l0, p.r0, p.rp, p.q0, p.eps0, p.eps_max, p.p_max, p.tc_rise, p.tc_fall, p.kappa, p.slack_width
+        )
     }
 }
 
 /// Two-link arm with one flexor PAM per joint (SPEC 3.4).
-#[pyclass(name = "ArmPam", module = "goalassist._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "ArmPam", module = "goalassist._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyArmPam {
     pub inner: ArmPam,
 }
@@ -460,10 +471,20 @@ impl PyArmPam {
         let s = slf.get();
         Ok((slf.get_type().into_any(), (s.arm(), s.pams()).into_pyobject(slf.py())?))
     }
+
+    fn __repr__(&self) -> String {
+        let [a, b] = self.inner.pams();
+        let arm = PyTwoLinkArm { inner: *self.inner.arm() }.__repr__();
+        if a == b {
+            format!("ArmPam({arm}, pam={})", PyPamParams { inner: *a }.__repr__())
+        } else {
+            format!("ArmPam({arm}, pam=({}, {}))", PyPamParams { inner: *a }.__repr__(), PyPamParams { inner: *b }.__repr__())
+        }
+    }
 }
 
 /// `x' = A x + B u`, for the supported sizes `(nx, nu)`.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, PartialEq)]
 pub enum AnyLinear {
     L11(LinearModel<1, 1>),
     L21(LinearModel<2, 1>),
@@ -486,8 +507,8 @@ macro_rules! with_linear {
     };
 }
 
-#[pyclass(name = "LinearModel", module = "goalassist._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "LinearModel", module = "goalassist._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyLinearModel {
     pub inner: AnyLinear,
 }
@@ -558,6 +579,10 @@ impl PyLinearModel {
         let s = slf.get();
         let py = slf.py();
         Ok((slf.get_type().into_any(), (s.a(py)?, s.b(py)?).into_pyobject(py)?))
+    }
+
+    fn __repr__(&self) -> String {
+        with_linear!(&self.inner, m => format!("LinearModel(A={:?}, B={:?})", m.a.transpose().as_slice(), m.b.transpose().as_slice()))
     }
 }
 

@@ -114,7 +114,12 @@ def solve(model, x0, cost: Cost, horizon: int, dt: float, u_init=None, u_min=Non
 class ThrowWeights:
     """Weights of the paper's throw cost (SPEC 4): terminal ``Ca E_a^2 + Cv E_v^2`` on the
     release angles and velocities, running ``Cp Pref^2 + Cpd dPref^2``, and the joint range
-    (rad) guarded by the smooth penalty."""
+    (rad) guarded by the smooth penalty.
+
+    ``limit_weight`` is 1e5, ten times the generic ``Cost`` default: with 1e4 the elbow of the
+    default 3 m throw dips 0.0006 rad below its 0.1 rad limit; 1e5 keeps the 1-3 m throws
+    inside with about 0.03 rad to spare, for a cost change under 2 %.
+    """
 
     Ca: float = 1e4
     Cv: float = 1e3
@@ -122,6 +127,7 @@ class ThrowWeights:
     Cpd: float = 1.0
     joint_min: tuple[float, float] = (-1.2, 0.1)
     joint_max: tuple[float, float] = (2.6, 2.4)
+    limit_weight: float = 1e5
 
     def cost(self, x_target) -> Cost:
         """The SPEC 4 cost for an 8-state ArmPam throw to `x_target` (4 or 8 entries)."""
@@ -135,6 +141,7 @@ class ThrowWeights:
             x_target=target,
             x_min=np.array([*self.joint_min, -inf, -inf, -inf, -inf, -inf, -inf]),
             x_max=np.array([*self.joint_max, inf, inf, inf, inf, inf, inf]),
+            limit_weight=self.limit_weight,
         )
 
 

@@ -6,9 +6,14 @@
 //! Q_xx = l_xx + f_x' V'_xx f_x     Q_uu = l_uu + f_u' V'_xx f_u     Q_ux = l_ux + f_u' V'_xx f_x
 //! regularised: Q~uu = Q_uu + mu f_u' f_u,  Q~ux = Q_ux + mu f_u' f_x   (V_xx + mu I)
 //! k = box-QP(Q~uu, Q_u),  K = -Q~uu_ff^-1 Q~ux_f on the free set, 0 where clamped
-//! V_x  = Q_x  + K' Q_uu k + K' Q_u + Q_ux' k
+//! V_x  = Q_x  + K' Q_u
 //! V_xx = Q_xx + K' Q_uu K + K' Q_ux + Q_ux' K
 //! ```
+//! `V_x` is the closed-loop costate at the nominal (as in crocoddyl), not Tassa 2012's
+//! value of the stepped policy (which adds `K' Q_uu k + Q_ux' k`): with it the linear term of
+//! the expected reduction, `sum k' Q_u`, is the exact slope of the line search at step 0 for
+//! any gains, clamped or regularised ones included, so the acceptance test never rejects a
+//! true descent direction. Both agree where `k = 0`, i.e. at convergence.
 
 use nalgebra::SVector;
 
@@ -72,7 +77,7 @@ pub fn backward_pass<const NX: usize, const NU: usize>(
         gains.feedback[t] = big_k;
 
         let kt = big_k.transpose();
-        value.v_x[t] = q_x + kt * (q_uu * k) + kt * q_u + q_ux.tr_mul(&k);
+        value.v_x[t] = q_x + kt * q_u;
         let v_xx = q_xx + kt * q_uu * big_k + kt * q_ux + q_ux.transpose() * big_k;
         value.v_xx[t] = (v_xx + v_xx.transpose()) * 0.5;
         dv.linear += k.dot(&q_u);

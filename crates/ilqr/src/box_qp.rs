@@ -112,7 +112,13 @@ pub fn box_qp<const N: usize>(
             break;
         }
     }
-    let free = clamped_set(&x, &(g + h * x), lower, upper);
+    // Feedback lives on the dimensions strictly inside their bounds. A dimension resting on a
+    // bound with zero gradient (degenerate) gets no feedback either: feedback there would be
+    // clipped by the bound in the rollout, breaking the local model the line search trusts.
+    let mut free = [true; N];
+    for i in 0..N {
+        free[i] = x[i] > lower[i] && x[i] < upper[i];
+    }
     let factor = free_factor(h, &free)?;
     Some(BoxQpSolution { x, free, factor })
 }

@@ -133,3 +133,35 @@ pub fn default_subject_arm() -> crate::TwoLinkArm {
 pub fn default_arm_pam() -> crate::ArmPam {
     crate::ArmPam::new(default_subject_arm(), [crate::PamParams::default(); 2]).expect("valid plant")
 }
+
+/// Release targets `[q1, q2, qd1, qd2]` of the default subject for 1, 2 and 3 m
+/// (`goalassist.ThrowTask(distance=d).release_target(Subject())`).
+pub const RELEASE_TARGETS: [(f64, [f64; 4]); 3] = [
+    (1.0, [0.3490658503988659, 1.1344640137963142, 2.2155915494796528, 9.482571688599839]),
+    (2.0, [0.3490658503988659, 1.1344640137963142, 5.864756198343593, 6.266220760658453]),
+    (3.0, [0.3490658503988659, 1.1344640137963142, 8.384466509652169, 4.549072879554894]),
+];
+
+/// The default throw problem (SPEC 4/6 weights) to a release target: plant, cost, start.
+pub fn throw_problem(target: [f64; 4]) -> (crate::ArmPam, crate::QuadraticCost<8, 2>, SVector<f64, 8>) {
+    let (ca, cv, cp, cpd) = (1e4, 1e3, 1.0, 1.0);
+    let mut w = crate::CostWeights::<8, 2>::default();
+    w.r = SMatrix::<f64, 2, 2>::identity() * (2.0 * cp);
+    w.rd = SMatrix::<f64, 2, 2>::identity() * (2.0 * cpd);
+    w.qf = SMatrix::<f64, 8, 8>::from_diagonal(&SVector::<f64, 8>::from([2.0 * ca, 2.0 * ca, 2.0 * cv, 2.0 * cv, 0.0, 0.0, 0.0, 0.0]));
+    w.x_target = SVector::<f64, 8>::from([target[0], target[1], target[2], target[3], 0.0, 0.0, 0.0, 0.0]);
+    w.x_min[0] = -1.2;
+    w.x_min[1] = 0.1;
+    w.x_max[0] = 2.6;
+    w.x_max[1] = 2.4;
+    w.limit_weight = 1e5;
+    let plant = default_arm_pam();
+    let cost = crate::QuadraticCost::new(w, Some(crate::models::arm_pam::PREVIOUS_COMMAND)).expect("valid cost");
+    let x0 = SVector::<f64, 8>::from([-0.5, 0.35, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    (plant, cost, x0)
+}
+
+/// The default warm start of a throw: a constant 0.1 MPa that lifts the arm off gravity.
+pub fn throw_warm_start(horizon: usize) -> Vec<SVector<f64, 2>> {
+    vec![SVector::<f64, 2>::repeat(0.1); horizon]
+}
