@@ -120,3 +120,31 @@ pub fn positive_dt(dt: f64) -> PyResult<f64> {
         value_error(format!("dt must be finite and > 0, got {dt}"))
     }
 }
+
+/// `T` matrices of a `(T, R, C)` array (C order).
+pub fn matrices<const R: usize, const C: usize>(obj: &Bound<'_, PyAny>, name: &str, count: usize) -> PyResult<Vec<SMatrix<f64, R, C>>> {
+    let v = values(obj, name, &[count, R, C])?;
+    Ok(v.chunks_exact(R * C).map(SMatrix::from_row_slice).collect())
+}
+
+/// A 1-D array of any length, finite.
+pub fn free_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let a = array(obj, name)?;
+    if a.ndim() != 1 {
+        return value_error(format!("{name} must be 1-D, got shape {}", shape_str(a.shape())));
+    }
+    let v: Vec<f64> = a.as_array().iter().copied().collect();
+    if !v.iter().all(|x| x.is_finite()) {
+        return value_error(format!("{name} must be finite (no NaN or inf)"));
+    }
+    Ok(v)
+}
+
+/// An `(N,)` vector of any values, NaN and inf included (the controller judges them).
+pub fn raw_vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
+    let a = array(obj, name)?;
+    if a.shape() != [N] {
+        return value_error(format!("{name} must have shape ({N},), got {}", shape_str(a.shape())));
+    }
+    Ok(SVector::from_iterator(a.as_array().iter().copied()))
+}

@@ -1,6 +1,8 @@
 //! `goalassist._core`: thin pyo3 bindings over the pure crates `ilqr` and `lbc`.
 //! Each file converts one concept; logic lives in the crates.
 
+mod blend;
+mod controller;
 mod convert;
 mod errors;
 mod models;
@@ -10,6 +12,12 @@ use pyo3::prelude::*;
 
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use crate::blend::{bank_metadata, PyBlendedPolicy, PyWeightMap};
+    #[pymodule_export]
+    use crate::controller::PyAssistController;
+    #[pymodule_export]
+    use crate::errors::PolicyFileError;
     #[pymodule_export]
     use crate::models::{PyArmPam, PyLinearModel, PyPamParams, PyTwoLinkArm};
     #[pymodule_export]

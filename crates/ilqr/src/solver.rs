@@ -18,8 +18,8 @@ use crate::Error;
 pub struct Settings {
     /// Cap on outer iterations (backward pass + line search).
     pub max_iter: usize,
-    /// Converged when a step, or the step the quadratic model predicts, changes the cost by
-    /// less than `tol_cost * max(1, |J|)`.
+    /// Converged when a full step, or the full step the quadratic model predicts, changes the
+    /// cost by less than `tol_cost * max(1, |J|)`.
     pub tol_cost: f64,
     /// Converged when `max_t |k_t|_inf / (|u_t|_inf + 1)` falls below this.
     pub tol_feedforward: f64,
@@ -264,7 +264,9 @@ where
                     self.sol.trace.push(TraceEntry { cost: new_cost, mu: reg.mu, step_length: step, expected_reduction: dv.decrease(step) });
                     relinearize = true;
                     reg.decrease(&s);
-                    if cost - new_cost <= s.tol_cost * scale {
+                    // A shortened step says the local model is still poor: its small cost
+                    // change is no evidence of convergence.
+                    if step == 1.0 && cost - new_cost <= s.tol_cost * scale {
                         return Status::Converged;
                     }
                 }

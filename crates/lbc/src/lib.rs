@@ -1,4 +1,25 @@
-//! Linear Bellman combination of pre-computed policies (SPEC 7; da Silva et al. 2009,
-//! Todorov 2009).
+//! Real-time linear Bellman combination of pre-computed iLQR policies and the assist
+//! controller (SPEC 7; da Silva, Durand & Popovic 2009; Todorov 2009). Pure Rust: set-up
+//! allocates, a tick does fixed-size mat-vecs only.
 
+pub mod bank_io;
 pub mod blend;
+pub mod command;
+pub mod controller;
+pub mod error;
+pub mod onset;
+pub mod policy;
+#[cfg(feature = "testing")]
+pub mod testing;
+pub mod weights;
+
+pub use blend::{blend_weights, BlendedPolicy, DEFAULT_TEMPERATURE, MAX_POLICIES};
+pub use command::Command;
+pub use controller::{AssistController, Fault, GoalModel, Measurement, Phase, N_EMG, N_FEATURES};
+pub use error::Error;
+pub use policy::Policy;
+pub use weights::WeightMap;
+
+pub(crate) fn sigmoid(z: f64) -> f64 {
+    ilqr::smooth::sigmoid(z)
+}

@@ -1,0 +1,261 @@
+//! The online assist loop (SPEC 7-8): onset detection, goal estimate from the pre-onset
+//! feature window, weights, LBC blend, safe command. One `tick` per control period.
+//!
+//! Features `psi` (12) = 8 EMG envelopes (fraction of MVC) + `q1, q2, qd1, qd2`, averaged over
+//! the `window` samples that end `latency` samples before the onset sample (the onset being
+//! the first tick with `qd1 > 0.2 rad/s`). Before the onset and past the horizon the command is
+//! 0 MPa (vent: the exoskeleton is passive and the wearer moves alone); from the onset on it
+//! is the blend at step `k = round((t - t_onset) / dt)`. Any non-finite input, or time going
+//! backwards, latches a fault: 0 MPa until `reset`.
+
+use ilqr::ControlBounds;
+use nalgebra::{SVector, Vector2};
+
+use crate::blend::{BlendedPolicy, MAX_POLICIES};
+use crate::command::Command;
+use crate::error::{invalid, Error};
+use crate::onset::DEFAULT_ONSET_THRESHOLD;
+use crate::weights::WeightMap;
+
+pub const N_EMG: usize = 8;
+pub const N_FEATURES: usize = 12;
+
+/// The goal estimator as a linear map on the raw features: `y = coef . psi + intercept` (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalModel {
+    pub coef: SVector<f64, N_FEATURES>,
+    pub intercept: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    NonFiniteInput,
+    TimeWentBackwards,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    WaitingForOnset,
+    Assisting { step: usize },
+    PastHorizon,
+    Fault(Fault),
+}
+
+impl Phase {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Phase::WaitingForOnset => "waiting-for-onset",
+            Phase::Assisting { .. } => "assisting",
+            Phase::PastHorizon => "past-horizon",
+            Phase::Fault(Fault::NonFiniteInput) => "fault: non-finite input",
+            Phase::Fault(Fault::TimeWentBackwards) => "fault: time went backwards",
+        }
+    }
+}
+
+/// One tick's measurements: EMG envelopes (fraction of MVC), joint angles (rad) and
+/// velocities (rad/s), PAM pressures (MPa).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    pub emg: SVector<f64, N_EMG>,
+    pub q: Vector2<f64>,
+    pub qd: Vector2<f64>,
+    pub pressure: Vector2<f64>,
+}
+
+impl Measurement {
+    fn is_finite(&self) -> bool {
+        self.emg.iter().chain(self.q.iter()).chain(self.qd.iter()).chain(self.pressure.iter()).all(|v| v.is_finite())
+    }
+
+    fn features(&self) -> SVector<f64, N_FEATURES> {
+        let mut psi = SVector::<f64, N_FEATURES>::zeros();
+        psi.fixed_rows_mut::<N_EMG>(0).copy_from(&self.emg);
+        psi.fixed_rows_mut::<2>(N_EMG).copy_from(&self.q);
+        psi.fixed_rows_mut::<2>(N_EMG + 2).copy_from(&self.qd);
+        psi
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct AssistController {
+    blend: BlendedPolicy<8, 2>,
+    goal_model: GoalModel,
+    weight_map: WeightMap,
+    latency: usize,
+    window: usize,
+    onset_threshold: f64,
+    /// Ring buffer of the last `latency + window` feature samples.
+    history: Vec<SVector<f64, N_FEATURES>>,
+    head: usize,
+    filled: usize,
+    phase: Phase,
+    goal_estimate: Option<f64>,
+    weights: [f64; MAX_POLICIES],
+    alphas: [f64; MAX_POLICIES],
+    onset_time: f64,
+    last_time: f64,
+    last_command: Vector2<f64>,
+}
+
+impl AssistController {
+    /// `latency_ms`, `window_ms` are converted to ticks of the blend's dt (rounded).
+    pub fn new(blend: BlendedPolicy<8, 2>, goal_model: GoalModel, weight_map: WeightMap, latency_ms: f64, window_ms: f64) -> Result<Self, Error> {
+        if weight_map.n_policies() != blend.len() {
+            return invalid("weights", format!("the weight map is for {} policies but the bank has {}", weight_map.n_policies(), blend.len()));
+        }
+        if !(goal_model.coef.iter().all(|v| v.is_finite()) && goal_model.intercept.is_finite()) {
+            return Err(Error::NonFinite { name: "goal_model" });
+        }
+        if !(latency_ms.is_finite() && latency_ms >= 0.0) {
+            return invalid("latency_ms", format!("must be finite and >= 0, got {latency_ms}"));
+        }
+        if !(window_ms.is_finite() && window_ms > 0.0) {
+            return invalid("window_ms", format!("must be finite and > 0, got {window_ms}"));
+        }
+        let dt_ms = blend.dt() * 1e3;
+        let latency = (latency_ms / dt_ms).round() as usize;
+        let window = ((window_ms / dt_ms).round() as usize).max(1);
+        Ok(Self {
+            blend,
+            goal_model,
+            weight_map,
+            latency,
+            window,
+            onset_threshold: DEFAULT_ONSET_THRESHOLD,
+            history: vec![SVector::zeros(); latency + window + 1],
+            head: 0,
+            filled: 0,
+            phase: Phase::WaitingForOnset,
+            goal_estimate: None,
+            weights: [0.0; MAX_POLICIES],
+            alphas: [0.0; MAX_POLICIES],
+            onset_time: f64::NAN,
+            last_time: f64::NEG_INFINITY,
+            last_command: Vector2::zeros(),
+        })
+    }
+
+    /// Forget the trial: back to waiting for an onset, fault cleared.
+    pub fn reset(&mut self) {
+        self.head = 0;
+        self.filled = 0;
+        self.phase = Phase::WaitingForOnset;
+        self.goal_estimate = None;
+        self.weights = [0.0; MAX_POLICIES];
+        self.alphas = [0.0; MAX_POLICIES];
+        self.onset_time = f64::NAN;
+        self.last_time = f64::NEG_INFINITY;
+        self.last_command = Vector2::zeros();
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+    pub fn goal_estimate(&self) -> Option<f64> {
+        self.goal_estimate
+    }
+    pub fn fault(&self) -> Option<Fault> {
+        match self.phase {
+            Phase::Fault(f) => Some(f),
+            _ => None,
+        }
+    }
+    /// Blend weights in use (after the onset).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights[..self.blend.len()]
+    }
+    /// Mixing coefficients of the last blended tick.
+    pub fn alphas(&self) -> &[f64] {
+        &self.alphas[..self.blend.len()]
+    }
+    pub fn latency_ticks(&self) -> usize {
+        self.latency
+    }
+    pub fn window_ticks(&self) -> usize {
+        self.window
+    }
+    pub fn blend(&self) -> &BlendedPolicy<8, 2> {
+        &self.blend
+    }
+    pub fn bounds(&self) -> &ControlBounds<2> {
+        self.blend.bounds()
+    }
+
+    fn push(&mut self, psi: SVector<f64, N_FEATURES>) {
+        self.history[self.head] = psi;
+        self.head = (self.head + 1) % self.history.len();
+        self.filled = (self.filled + 1).min(self.history.len());
+    }
+
+    /// Sample `lag` ticks before the newest.
+    fn lagged(&self, lag: usize) -> &SVector<f64, N_FEATURES> {
+        let len = self.history.len();
+        &self.history[(self.head + len - 1 - lag) % len]
+    }
+
+    /// Average of the window ending `latency` ticks before the newest sample (the onset).
+    /// A trial shorter than `latency + window` averages what exists; with no sample that old,
+    /// the oldest sample stands in.
+    fn onset_features(&self) -> SVector<f64, N_FEATURES> {
+        let newest_lag = self.latency.min(self.filled - 1);
+        let oldest_lag = (self.latency + self.window - 1).min(self.filled - 1);
+        let mut sum = SVector::<f64, N_FEATURES>::zeros();
+        for lag in newest_lag..=oldest_lag {
+            sum += self.lagged(lag);
+        }
+        sum / (oldest_lag - newest_lag + 1) as f64
+    }
+
+    fn fault_with(&mut self, f: Fault) -> Command<2> {
+        self.phase = Phase::Fault(f);
+        self.finish(Command::vent(self.blend.bounds()))
+    }
+
+    fn finish(&mut self, c: Command<2>) -> Command<2> {
+        self.last_command = *c.value();
+        c
+    }
+
+    /// One control tick at time `t` (s). Never fails; never leaves the actuator limits.
+    pub fn tick(&mut self, t: f64, m: &Measurement) -> Command<2> {
+        if let Phase::Fault(_) = self.phase {
+            return self.finish(Command::vent(self.blend.bounds()));
+        }
+        if !(t.is_finite() && m.is_finite()) {
+            return self.fault_with(Fault::NonFiniteInput);
+        }
+        if t < self.last_time {
+            return self.fault_with(Fault::TimeWentBackwards);
+        }
+        self.last_time = t;
+        self.push(m.features());
+        if self.phase == Phase::WaitingForOnset && m.qd[0] > self.onset_threshold {
+            let psi = self.onset_features();
+            let y = self.goal_model.coef.dot(&psi) + self.goal_model.intercept;
+            if !y.is_finite() {
+                return self.fault_with(Fault::NonFiniteInput);
+            }
+            self.goal_estimate = Some(y);
+            self.weight_map.weights(y, &mut self.weights);
+            self.onset_time = t;
+            self.phase = Phase::Assisting { step: 0 };
+        }
+        match self.phase {
+            Phase::Assisting { .. } => {
+                let k = ((t - self.onset_time) / self.blend.dt()).round() as usize;
+                if k >= self.blend.horizon() {
+                    self.phase = Phase::PastHorizon;
+                    return self.finish(Command::vent(self.blend.bounds()));
+                }
+                self.phase = Phase::Assisting { step: k };
+                let x = SVector::<f64, 8>::from([m.q[0], m.q[1], m.qd[0], m.qd[1], m.pressure[0], m.pressure[1], self.last_command[0], self.last_command[1]]);
+                let n = self.blend.len();
+                let u = self.blend.control(&x, k, &self.weights[..n], &mut self.alphas[..n]);
+                let c = Command::new(&u, self.blend.bounds());
+                self.finish(c)
+            }
+            _ => self.finish(Command::vent(self.blend.bounds())),
+        }
+    }
+}

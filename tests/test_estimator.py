@@ -1,0 +1,116 @@
+"""GoalEstimator: scikit-learn conformance, the exported linear map, and generalisation to 2 m."""
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+from sklearn.cross_decomposition import PLSRegression
+from sklearn.exceptions import NotFittedError
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from goalassist.estimator import GoalEstimator
+from goalassist.features import onset_features, select_latency
+from goalassist.simulated_subject import SimulatedSubject
+
+
+@parametrize_with_checks([GoalEstimator(), GoalEstimator(n_components=3, scale=False)])
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
+
+
+@pytest.fixture
+def data():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(40, 12)) * np.linspace(0.01, 3.0, 12) + np.linspace(-1, 5, 12)
+    y = X @ rng.normal(size=12) + 2.0 + 0.1 * rng.normal(size=40)
+    return X, y
+
+
+@pytest.mark.parametrize("n_components, scale", [(1, True), (2, True), (1, False), (5, False)])
+def test_to_linear_reproduces_predict(data, n_components, scale):
+    X, y = data
+    est = GoalEstimator(n_components=n_components, scale=scale).fit(X, y)
+    coef, intercept = est.to_linear()
+    assert coef.shape == (12,) and coef.flags.c_contiguous and isinstance(intercept, float)
+    rng = np.random.default_rng(1)
+    psi = np.vstack([X, rng.normal(size=(10, 12)) * 10])
+    pred = est.predict(psi)
+    np.testing.assert_allclose(psi @ coef + intercept, pred, rtol=1e-12, atol=1e-12 * np.abs(pred).max())
+
+
+def test_matches_plain_pls(data):
+    X, y = data
+    est = GoalEstimator(n_components=2).fit(X, y)
+    pls = PLSRegression(n_components=2).fit(X, y)
+    np.testing.assert_allclose(est.predict(X), pls.predict(X).ravel(), rtol=1e-12)
+    assert est.n_features_in_ == 12 and est.n_components_ == 2
+    assert est.project(X).shape == (40, 2)
+
+
+def test_constructor_stores_arguments_untouched():
+    est = GoalEstimator(n_components=7, scale=False)
+    assert est.get_params() == {"n_components": 7, "scale": False}
+    assert clone(est).get_params() == est.get_params()
+
+
+def test_too_many_components_are_reduced_to_the_bound():
+    rng = np.random.default_rng(0)
+    X, y = rng.normal(size=(6, 3)), rng.normal(size=6)
+    est = GoalEstimator(n_components=10).fit(X, y)
+    assert est.n_components_ == 3 and est.n_components == 10
+    np.testing.assert_allclose(est.predict(X), PLSRegression(n_components=3).fit(X, y).predict(X).ravel(), rtol=1e-12)
+
+
+def test_bad_input():
+    X, y = np.ones((5, 12)), np.arange(5.0)
+    for bad in (0, -1, 1.5, True, "1"):
+        with pytest.raises(ValueError, match="n_components"):
+            GoalEstimator(n_components=bad).fit(X, y)
+    with pytest.raises(NotFittedError):
+        GoalEstimator().predict(X)
+    with pytest.raises(NotFittedError):
+        GoalEstimator().to_linear()
+    est = GoalEstimator().fit(np.random.default_rng(0).normal(size=(5, 12)), y)
+    with pytest.raises(ValueError, match="features"):
+        est.predict(np.ones((2, 11)))
+    with pytest.raises(ValueError, match="NaN"):
+        est.predict(np.full((1, 12), np.nan))
+
+
+# --- motor-goal estimation on simulated subjects (SPEC 8) ---------------------------------
+
+SEEDS = (0, 1, 2)
+
+
+@pytest.fixture(scope="module")
+def subjects_data():
+    out = []
+    for seed in SEEDS:
+        subj = SimulatedSubject(seed=seed)
+        out.append((subj, subj.throw_trials(distances=(1.0, 3.0), n=10), subj.throw_trials(distances=(2.0,), n=10)))
+    return out
+
+
+def test_untrained_goal_lies_between_the_trained_ones(subjects_data):
+    """Train on 1 m and 3 m, test on 2 m (the paper's protocol), per subject, latency by CV.
+    Simulated subjects: no recordings of people are used."""
+    print("\nsimulated subjects, PLS (1 component) trained on 1 m and 3 m, tested on 2 m:")
+    for subj, train, test in subjects_data:
+        sel = select_latency(train)
+        X, y = onset_features(train, sel.latency_ms)
+        X2, y2 = onset_features(test, sel.latency_ms)
+        est = GoalEstimator(n_components=1).fit(X, y)
+        m1, m3 = est.predict(X[y == 1.0]).mean(), est.predict(X[y == 3.0]).mean()
+        p2 = est.predict(X2)
+        rmse = float(np.sqrt(np.mean((p2 - 2.0) ** 2)))
+        within = float(np.mean(np.abs(p2 - 2.0) <= 0.5))
+        print(
+            f"  {subj.subject_id}: latency {sel.latency_ms:.0f} ms | mean estimate 1 m {m1:.2f}, 2 m {p2.mean():.2f}, "
+            f"3 m {m3:.2f} | 2 m RMSE {rmse:.3f} m, within 0.5 m {within:.0%} | CV RMSE by latency "
+            + ", ".join(f"{r.latency_ms:.0f}: {r.rmse:.3f}" for r in sel.table)
+        )
+        assert m1 < p2.mean() < m3
+        # the trained goals are separated: each mean within 0.5 m of its label
+        assert abs(m1 - 1.0) < 0.5 and abs(m3 - 3.0) < 0.5
+        # the exported map gives the same estimates
+        coef, intercept = est.to_linear()
+        np.testing.assert_allclose(X2 @ coef + intercept, p2, rtol=1e-12, atol=1e-12)
