@@ -63,6 +63,12 @@ class Calibration:
     distances: np.ndarray
 
 
+def largest_fall(distances) -> float:
+    """How far (m) a landing curve ever drops below its running maximum."""
+    d = np.asarray(distances, dtype=float)
+    return float(np.max(np.maximum.accumulate(d) - d))
+
+
 def landing_curve(blend: BlendedPolicy, subject: Subject, task: ThrowTask | None = None, per_segment: int = 20) -> Calibration:
     """Landing distance along the bank, `per_segment` positions between neighbours."""
     task = task or ThrowTask()
@@ -118,15 +124,17 @@ def calibrate_weights(
     s, d = curve.positions, curve.distances
     # Millimetre wiggles where one policy dominates are harmless; a fall of a centimetre
     # or more means the blend switches policies mid-throw and no weight lands in between.
-    falls = np.flatnonzero(np.diff(d) < -MONOTONE_SLACK)
-    if falls.size:
-        i = falls[0]
+    peak = np.maximum.accumulate(d)
+    fall = peak - d
+    if largest_fall(d) > MONOTONE_SLACK:
+        j = int(np.argmax(fall))
+        i = int(np.flatnonzero(d[:j] == peak[j])[0])
         raise ValueError(
             f"the blended landing distance is not increasing along the bank at temperature {blend.temperature:g} "
-            f"(it falls from {d[i]:.3f} m to {d[i + 1]:.3f} m between positions {s[i]:.2f} and {s[i + 1]:.2f}); "
+            f"(it falls from {d[i]:.3f} m at position {s[i]:.2f} to {d[j]:.3f} m at {s[j]:.2f}); "
             "raise the temperature or add policies"
         )
-    d = np.maximum.accumulate(d)
+    d = peak
     # The optimal policies themselves land within millimetres of their goals: goals that
     # close to the ends map to the ends.
     lo_goal = max(lo_goal, d[0]) if d[0] - lo_goal < task.tolerance else lo_goal

@@ -1,0 +1,49 @@
+//! One control tick: an LBC blend of two ArmPam policies, and a full `AssistController::tick`
+//! (criterion reports the median; p99.9 comes from `tick_latency`).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use goalassist_benches::{controller, measurement, throw_bank};
+use nalgebra::SVector;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let bank = throw_bank(lbc::DEFAULT_TEMPERATURE);
+    let x = SVector::<f64, 8>::from([-0.2, 0.5, 3.0, 2.0, 0.3, 0.2, 0.3, 0.2]);
+    let w = [0.4, 0.6];
+    let mut alphas = [0.0; 2];
+    let mut k = 0usize;
+    c.bench_function("blend_tick_2_policies", |b| {
+        b.iter(|| {
+            k = (k + 1) % 400;
+            black_box(bank.control(black_box(&x), k, &w, &mut alphas))
+        })
+    });
+
+    // Controller in its assisting phase (onset detected, blending every tick): the rest ticks
+    // that lead up to each onset are run outside the timed part.
+    let mut ctrl = controller();
+    let (rest, moving) = (measurement(false), measurement(true));
+    c.bench_function("controller_tick", |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            let mut done = 0u64;
+            while done < iters {
+                ctrl.reset();
+                for j in 0..120 {
+                    ctrl.tick(j as f64 * 1e-3, &rest);
+                }
+                let n = (iters - done).min(399);
+                let t0 = std::time::Instant::now();
+                for j in 0..n {
+                    black_box(ctrl.tick(0.12 + j as f64 * 1e-3, black_box(&moving)));
+                }
+                total += t0.elapsed();
+                done += n;
+            }
+            total
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

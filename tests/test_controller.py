@@ -1,0 +1,115 @@
+"""AssistController: phases, goal estimate, fault handling and the safety contract."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import goalassist as ga
+
+
+@pytest.fixture(scope="module")
+def bank():
+    s = ga.Subject()
+    return ga.BlendedPolicy([ga.plan_throw(s, ga.ThrowTask(distance=d)) for d in (1.0, 3.0)])
+
+
+@pytest.fixture(scope="module")
+def wmap(bank):
+    return ga.calibrate_weights(bank, ga.Subject())
+
+
+def make(bank, wmap, coef=None, intercept=2.0):
+    coef = np.zeros(12) if coef is None else coef
+    return ga.AssistController(bank, goal_model=(coef, intercept), weights=wmap, latency_ms=80, window_ms=30)
+
+
+REST = dict(emg=np.full(8, 0.05), q=np.array([-0.5, 0.35]), qd=np.zeros(2), pressure=np.zeros(2))
+
+
+def test_waits_estimates_at_onset_blends_then_vents(bank, wmap):
+    coef = np.r_[np.full(8, 2.0), np.zeros(4)]
+    c = make(bank, wmap, coef=coef, intercept=1.0)
+    assert (c.latency_ticks, c.window_ticks) == (80, 30)
+    for i in range(300):
+        emg = np.full(8, 0.05 if i < 150 else 0.15)
+        u = c.tick(i * 1e-3, emg, REST["q"], REST["qd"], REST["pressure"])
+        assert c.phase == "waiting-for-onset" and np.all(u == 0)
+    assert c.goal_estimate is None
+    # Onset at t = 0.3 s: the window is samples 191..220 (ending 80 ms before the onset), all
+    # at the raised EMG level 0.15 -> goal = 8 * 2 * 0.15 + 1 = 3.4 m.
+    u = c.tick(0.300, np.full(8, 0.15), REST["q"], [0.3, 0.0], REST["pressure"])
+    assert c.phase == "assisting" and c.step == 0
+    assert c.goal_estimate == pytest.approx(3.4, abs=1e-12)
+    np.testing.assert_allclose(c.weights, wmap(3.4))
+    np.testing.assert_allclose(u, bank.control(np.r_[REST["q"], 0.3, 0.0, 0, 0, 0, 0], 0, wmap(3.4)), atol=1e-15)
+    for k in range(1, 400):
+        c.tick(0.300 + k * 1e-3, np.full(8, 0.15), REST["q"], [0.3, 0.0], REST["pressure"])
+        assert c.step == k
+    u = c.tick(0.700, np.full(8, 0.15), REST["q"], [0.3, 0.0], REST["pressure"])
+    assert c.phase == "past-horizon" and np.all(u == 0)
+
+
+def test_window_straddling_the_start_of_recording_uses_what_exists(bank, wmap):
+    c = make(bank, wmap, coef=np.r_[np.ones(8), np.zeros(4)], intercept=0.0)
+    for i in range(10):
+        c.tick(i * 1e-3, np.full(8, 0.1), REST["q"], REST["qd"], REST["pressure"])
+    c.tick(0.010, np.full(8, 0.1), REST["q"], [1.0, 0.0], REST["pressure"])
+    assert c.goal_estimate == pytest.approx(0.8)
+
+
+def test_non_finite_input_latches_a_fault_until_reset(bank, wmap):
+    c = make(bank, wmap)
+    u = c.tick(0.0, REST["emg"], [np.nan, 0.35], REST["qd"], REST["pressure"])
+    assert c.fault and c.phase == "fault: non-finite input" and np.all(u == 0)
+    u = c.tick(0.001, **REST)
+    assert c.fault and np.all(u == 0)
+    c.reset()
+    c.tick(0.0, **REST)
+    assert not c.fault
+    c.tick(-0.5, **REST)
+    assert c.phase == "fault: time went backwards"
+
+
+def test_bad_construction_names_the_argument(bank, wmap):
+    with pytest.raises(ValueError, match="goal_model"):
+        ga.AssistController(bank, goal_model=(np.zeros(11), 0.0), weights=wmap)
+    with pytest.raises(ValueError, match="goal_model"):
+        ga.AssistController(bank, goal_model=(np.full(12, np.nan), 0.0), weights=wmap)
+    with pytest.raises(ValueError, match="latency_ms"):
+        ga.AssistController(bank, goal_model=(np.zeros(12), 0.0), weights=wmap, latency_ms=-1)
+    with pytest.raises(ValueError, match="window_ms"):
+        ga.AssistController(bank, goal_model=(np.zeros(12), 0.0), weights=wmap, window_ms=0)
+    with pytest.raises(ValueError, match="weights"):
+        ga.AssistController(bank, goal_model=(np.zeros(12), 0.0), weights=ga.WeightMap.monotone([1, 2, 3], [0, 1, 2], 3))
+    lin = ga.LinearModel([[1.0]], [[1e-3]])
+    sol = ga.solve(lin, [0.0], ga.Cost(R=1.0, Qf=1.0), 10, 1e-3)
+    with pytest.raises(ValueError, match="ArmPam"):
+        ga.AssistController(ga.BlendedPolicy([sol, sol], model=lin), goal_model=(np.zeros(12), 0.0), weights=wmap)
+    c = make(bank, wmap)
+    with pytest.raises(ValueError, match="emg"):
+        c.tick(0.0, np.zeros(7), REST["q"], REST["qd"], REST["pressure"])
+
+
+wild = st.one_of(st.floats(-5, 5), st.just(np.nan), st.just(np.inf), st.just(-np.inf), st.floats(-1e300, 1e300), st.just(0.25))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(wild, st.lists(wild, min_size=14, max_size=14)), min_size=1, max_size=120))
+def test_every_command_is_finite_and_inside_the_limits(ticks):
+    c = _CTRL["c"]
+    c.reset()
+    for t, m in ticks:
+        m = np.array(m)
+        u = c.tick(t, m[:8], m[8:10], m[10:12], m[12:14])
+        assert u.shape == (2,) and np.all(np.isfinite(u)) and np.all((u >= 0.0) & (u <= 0.8)), u
+        if not (np.isfinite(t) and np.all(np.isfinite(m))):
+            assert c.fault and np.all(u == 0)
+
+
+_CTRL: dict = {}
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _controller_for_hypothesis(bank, wmap):
+    _CTRL["c"] = make(bank, wmap, coef=np.linspace(-1, 1, 12), intercept=2.0)
