@@ -8,7 +8,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
-use super::pam::PamParams;
+use super::pam::{PamParams, PamTorque, TonduLopez};
 use super::two_link_arm::TwoLinkArm;
 use crate::dynamics::{ControlBounds, Dynamics, Linearization};
 use crate::integrator::{positions_velocities, semi_implicit_euler, semi_implicit_euler_jacobian};
@@ -20,6 +20,7 @@ pub struct ArmPam {
     arm: TwoLinkArm,
     /// Shoulder PAM, elbow PAM.
     pams: [PamParams; 2],
+    tondu_lopez: [TonduLopez; 2],
 }
 
 /// Index of `Pref_prev` in the state.
@@ -30,7 +31,7 @@ impl ArmPam {
         for p in &pams {
             p.validate()?;
         }
-        Ok(Self { arm, pams })
+        Ok(Self { arm, pams, tondu_lopez: [pams[0].tondu_lopez(), pams[1].tondu_lopez()] })
     }
 
     pub fn arm(&self) -> &TwoLinkArm {
@@ -41,9 +42,13 @@ impl ArmPam {
         &self.pams
     }
 
+    fn pam_torque(&self, j: usize, x: &SVector<f64, 8>) -> PamTorque {
+        self.pams[j].torque_with(&self.tondu_lopez[j], x[4 + j], x[j])
+    }
+
     /// PAM joint torques at the state's measured pressures (N m).
     pub fn pam_torques(&self, x: &SVector<f64, 8>) -> Vector2<f64> {
-        Vector2::new(self.pams[0].torque(x[4], x[0]).torque, self.pams[1].torque(x[5], x[1]).torque)
+        Vector2::new(self.pam_torque(0, x).torque, self.pam_torque(1, x).torque)
     }
 
     /// One step with an extra joint torque `tau_ext` (the wearer's own, N m) added to the
@@ -61,8 +66,7 @@ impl ArmPam {
     /// Step and Jacobians with an extra joint torque (see [`ArmPam::step_with_torque`]).
     pub fn linearize_with_torque(&self, x: &SVector<f64, 8>, u: &SVector<f64, 2>, tau_ext: &Vector2<f64>, dt: f64) -> Linearization<8, 2> {
         let (q, v) = positions_velocities(x);
-        let t1 = self.pams[0].torque(x[4], x[0]);
-        let t2 = self.pams[1].torque(x[5], x[1]);
+        let (t1, t2) = (self.pam_torque(0, x), self.pam_torque(1, x));
         let tau = Vector2::new(t1.torque, t2.torque) + tau_ext;
         let d = self.arm.forward_dynamics_derivatives(&q, &v, &tau);
         let (q1, v1) = semi_implicit_euler(&q, &v, &d.qdd, dt);

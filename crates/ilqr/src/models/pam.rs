@@ -57,6 +57,13 @@ impl Default for PamParams {
     }
 }
 
+/// The braid-angle constants of the Tondu-Lopez force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TonduLopez {
+    pub a: f64,
+    pub b: f64,
+}
+
 /// PAM torque and its partial derivatives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PamTorque {
@@ -124,11 +131,17 @@ impl PamParams {
         Ok(())
     }
 
-    /// Tondu-Lopez constants `(a, b)`.
-    fn ab(&self) -> (f64, f64) {
+    /// Tondu-Lopez constants `a = 3 / tan^2(alpha0)`, `b = 1 / sin^2(alpha0)`; a plant
+    /// computes them once rather than every step.
+    pub fn tondu_lopez(&self) -> TonduLopez {
         let t = self.alpha0.tan();
         let s = self.alpha0.sin();
-        (3.0 / (t * t), 1.0 / (s * s))
+        TonduLopez { a: 3.0 / (t * t), b: 1.0 / (s * s) }
+    }
+
+    fn ab(&self) -> (f64, f64) {
+        let c = self.tondu_lopez();
+        (c.a, c.b)
     }
 
     /// Contraction `eps(q)` clamped to `[0, eps_max]`, and `d eps / d q`.
@@ -157,9 +170,14 @@ impl PamParams {
     /// the soft max acts on the shape factor, so zero pressure gives exactly zero torque and
     /// the torque stays linear in pressure.
     pub fn torque(&self, p: f64, q: f64) -> PamTorque {
+        self.torque_with(&self.tondu_lopez(), p, q)
+    }
+
+    /// [`PamParams::torque`] with the Tondu-Lopez constants precomputed.
+    pub fn torque_with(&self, c: &TonduLopez, p: f64, q: f64) -> PamTorque {
         let p_lim = self.limit(p);
         let (eps, deps_dq) = self.contraction(q);
-        let (a, b) = self.ab();
+        let TonduLopez { a, b } = *c;
         let area = std::f64::consts::PI * self.r0 * self.r0 * 1e6;
         let shape = a * (1.0 - self.k * eps).powi(2) - b;
         let s = self.slack_width;
