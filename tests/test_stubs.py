@@ -1,0 +1,12 @@
+"""The type stubs of the compiled core match what it exports (mypy's stubtest)."""
+
+import subprocess
+import sys
+
+import pytest
+
+
+def test_core_stubs_match_the_runtime():
+    pytest.importorskip("mypy")
+    r = subprocess.run([sys.executable, "-m", "mypy.stubtest", "goalassist._core"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
