@@ -31,9 +31,127 @@ def _demo(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    import time
+
+    from .report import write_report
+    from .study import BANKS, StudyConfig, run_study
+
+    try:
+        config = StudyConfig(n_subjects=args.subjects, throws=args.throws, seed=args.seed, jobs=args.jobs)
+    except ValueError as e:  # the message names the setting
+        raise SystemExit(f"goalassist reproduce: error: {e}") from None
+    print(
+        f"Simulated study (SIMULATED subjects, no recordings of people): {config.n_subjects} subjects x {config.throws} throws "
+        f"per distance {'/'.join(f'{d:g}' for d in config.distances)} m and condition, seed {config.seed}, jobs {config.jobs}",
+        flush=True,
+    )
+    start = time.perf_counter()
+    result = run_study(config, progress=not args.quiet)
+    elapsed = time.perf_counter() - start
+    paths = write_report(result, args.out, elapsed=elapsed, banks=not args.no_banks)
+    summary = result.summary()
+    dkeys = [f"{d:g}" for d in config.distances]
+    print(f"\nGoal-shoot rate, mean over subjects ({config.throws} throws each):")
+    print("  condition   " + "".join(f"{k + ' m':>8}" for k in dkeys))
+    for c, rates in summary["shoot_rate_mean"].items():
+        print(f"  {c:<11} " + "".join(f"{100 * rates[k]:7.0f}%" for k in dkeys))
+    for b in BANKS:
+        m = summary[f"mvc_{b}"]
+        print(
+            f"%MVC under {b}: lower than NA in {m['lower']} of {m['pairs']} subject-distance-muscle pairs, "
+            f"significantly (Welch p < 0.05) in {m['lower_significant']}; mean ratio {m['mean_ratio']:.2f}"
+        )
+    est = summary["goal_estimate_A"]
+    print("Goal estimate (A), mean: " + ", ".join(f"{est[k]['mean']:.2f} m at {k} m" for k in dkeys))
+    rel = result.release_errors()
+    for label, e in rel.items():
+        if label.startswith("optimal") and float(label.split()[1]) not in config.distances:
+            continue
+        if label.startswith(("A blend", "A5 blend")) and f" {dkeys[len(dkeys) // 2]} m," not in label:
+            continue
+        print(f"Release error {label}: q {e['mean'][0]:.4f} {e['mean'][1]:.4f} rad, qd {e['mean'][2]:.4f} {e['mean'][3]:.4f} rad/s (mean over subjects)")
+    out = paths["report"].parent
+    print(f"\nWrote {out}/: report.md, results.json, {len([k for k in paths if k in ('policy_states', 'blend_vs_optimal', 'goal_features', 'mvc', 'shoot_rate')])} figures"
+          + ("" if args.no_banks else f", {len([k for k in paths if k.startswith('bank ')])} policy banks in banks/"))
+    print(f"Wall time {elapsed:.1f} s")
+    return 0
+
+
+def _plan(args) -> int:
+    from ._core import BlendedPolicy
+    from .planning import plan_throw
+    from .policy_io import save_policies
+    from .subject import Subject
+    from .throw import ThrowTask, ball_flight
+
+    distances = sorted(set(args.distances))
+    if len(distances) < 2:
+        raise SystemExit("goalassist plan: error: --distances needs at least two different goals (a bank blends >= 2 policies)")
+    try:
+        subject = Subject(body_mass=args.body_mass, height=args.height)
+        tasks = [ThrowTask(distance=d) for d in distances]
+        if args.temperature is not None and not args.temperature > 0:
+            raise ValueError(f"temperature must be > 0, got {args.temperature}")
+    except ValueError as e:
+        raise SystemExit(f"goalassist plan: error: {e}") from None
+    policies = []
+    for d, task in zip(distances, tasks):
+        policy = plan_throw(subject, task)
+        flight = ball_flight(subject, policy.release_state, task)
+        err = policy.release_error
+        print(
+            f"{d:g} m: iLQR {policy.solution.status}, cost {policy.solution.cost:.3f}, release error q {err[0]:.4f} {err[1]:.4f} rad, "
+            f"qd {err[2]:.4f} {err[3]:.4f} rad/s, lands at {flight.distance:.3f} m"
+        )
+        policies.append(policy)
+    bank = BlendedPolicy(policies, temperature=args.temperature)
+    save_policies(args.out, bank)
+    print(f"Wrote a bank of {bank.n_policies} policies ({subject.body_mass:g} kg, {subject.height:g} m, temperature {bank.temperature:g}) to {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="goalassist", description="Intention-driven optimal assistive control of a pneumatic exoskeleton (simulated).")
-    sub = p.add_subparsers(dest="command", required=True)
+    from .study import StudyConfig
+    from .subject import Subject
+
+    study, person = StudyConfig(), Subject()  # the defaults live there, not here
+    p = argparse.ArgumentParser(
+        prog="goalassist",
+        description="Intention-driven optimal assistive control of a pneumatic exoskeleton, on SIMULATED subjects.",
+        epilog="Run 'goalassist <command> --help' for the options of a command.",
+    )
+    sub = p.add_subparsers(dest="command", required=True, metavar="{reproduce,plan,demo}")
+    rep = sub.add_parser(
+        "reproduce",
+        help="run the simulated assist study and write report.md, results.json, figures and policy banks",
+        description=(
+            "Reproduce the paper's experiment on simulated subjects: plan each subject's optimal PAM throws (1 m + 3 m bank and a "
+            "five-policy bank), train the goal estimator on assisted 1 m and 3 m throws, then throw 1, 2 and 3 m without assist (NA) "
+            "and with the online controller (A, A5). Writes report.md (tables, conclusions), results.json (every number; identical "
+            "for the same seed), the figures (PNG) and each subject's policy banks into --out."
+        ),
+    )
+    rep.add_argument("--out", default="goalassist-out", help="output folder (default: goalassist-out)")
+    rep.add_argument("--subjects", type=int, default=study.n_subjects, help=f"number of simulated subjects (default {study.n_subjects})")
+    rep.add_argument("--throws", type=int, default=study.throws, help=f"throws per distance and condition, >= 2 (default {study.throws})")
+    rep.add_argument("--seed", type=int, default=study.seed, help=f"root random seed (default {study.seed})")
+    rep.add_argument("--jobs", type=int, default=study.jobs, help=f"parallel worker processes, -1 = all cores (default {study.jobs}); never changes the results")
+    rep.add_argument("--no-banks", action="store_true", help="do not save the policy banks")
+    rep.add_argument("--quiet", action="store_true", help="no progress bar")
+    rep.set_defaults(func=_reproduce)
+    plan = sub.add_parser(
+        "plan",
+        help="compute a bank of optimal throw policies for a subject and save it to a file",
+        description="Plan the optimal PAM throw to each distance for a subject in the exoskeleton and save them as a policy bank "
+        "(goalassist.load_policies reads it back).",
+    )
+    plan.add_argument("--out", required=True, help="bank file to write (e.g. bank.gab)")
+    plan.add_argument("--distances", type=float, nargs="+", default=[1.0, 3.0], help="goal distances in m, at least two (default: 1 3)")
+    plan.add_argument("--body-mass", type=float, default=person.body_mass, help=f"kg (default {person.body_mass:g})")
+    plan.add_argument("--height", type=float, default=person.height, help=f"m (default {person.height:g})")
+    plan.add_argument("--temperature", type=float, default=None, help="LBC temperature of the bank (default: the core's)")
+    plan.set_defaults(func=_plan)
     demo = sub.add_parser("demo", help="plan optimal PAM throws for a simulated subject and print release targets, errors and outcomes")
     demo.add_argument("--distances", type=float, nargs="+", default=[1.0, 2.0, 3.0], help="goal distances in m (default: 1 2 3)")
     demo.add_argument("--body-mass", type=float, default=70.0, help="kg (default 70)")
