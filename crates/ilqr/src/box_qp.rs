@@ -68,6 +68,14 @@ pub fn box_qp<const N: usize>(
     upper: &SVector<f64, N>,
     x0: &SVector<f64, N>,
 ) -> Option<BoxQpSolution<N>> {
+    // The common case first: when the unconstrained Newton point is strictly inside the box it
+    // is the QP's solution, with every dimension free and the full factor.
+    if let Some(factor) = Cholesky::new(*h) {
+        let x = -factor.solve(g);
+        if (0..N).all(|i| x[i] > lower[i] && x[i] < upper[i]) {
+            return Some(BoxQpSolution { x, free: [true; N], factor });
+        }
+    }
     let clamp = |x: &SVector<f64, N>| x.zip_zip_map(lower, upper, |v, lo, hi| v.clamp(lo, hi));
     let value = |x: &SVector<f64, N>| x.dot(g) + 0.5 * x.dot(&(h * x));
     let mut x = clamp(&x0.map(|v| if v.is_finite() { v } else { 0.0 }));

@@ -99,6 +99,9 @@ pub struct QuadraticCost<const NX: usize, const NU: usize> {
     w: CostWeights<NX, NU>,
     /// Where the state carries `u_prev` (None: no command-rate term allowed).
     previous_control: Option<usize>,
+    /// State entries with a finite `x_min` or `x_max`, first `n_limited` of them.
+    limited: [usize; NX],
+    n_limited: usize,
 }
 
 fn check_weight<const R: usize>(m: &SMatrix<f64, R, R>, name: &'static str) -> Result<(), Error> {
@@ -162,7 +165,17 @@ impl<const NX: usize, const NU: usize> QuadraticCost<NX, NU> {
             }
             _ => {}
         }
-        Ok(Self { w, previous_control })
+        let mut limited = [0; NX];
+        let mut n_limited = 0;
+        for j in (0..NX).filter(|&j| w.x_min[j].is_finite() || w.x_max[j].is_finite()) {
+            limited[n_limited] = j;
+            n_limited += 1;
+        }
+        Ok(Self { w, previous_control, limited, n_limited })
+    }
+
+    fn limited(&self) -> &[usize] {
+        &self.limited[..self.n_limited]
     }
 
     pub fn weights(&self) -> &CostWeights<NX, NU> {
@@ -201,7 +214,7 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
         let dx = x - self.w.x_ref;
         let rate = self.rate(x, u, dt);
         let mut l = 0.5 * (du.dot(&(self.w.r * du)) + rate.dot(&(self.w.rd * rate)) + dx.dot(&(self.w.q * dx)));
-        for j in 0..NX {
+        for &j in self.limited() {
             l += self.range_term(j, x[j]).0;
         }
         dt * l
@@ -212,22 +225,24 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
         let du = u - w.u_ref;
         let dx = x - w.x_ref;
         let rate = self.rate(x, u, dt);
+        let (r_du, rd_rate, q_dx) = (w.r * du, w.rd * rate, w.q * dx);
         let mut e = CostExpansion {
-            l: self.running(x, u, dt),
-            l_x: w.q * dx * dt,
-            l_u: w.r * du * dt,
+            l: 0.5 * dt * (du.dot(&r_du) + rate.dot(&rd_rate) + dx.dot(&q_dx)),
+            l_x: q_dx * dt,
+            l_u: r_du * dt,
             l_xx: w.q * dt,
             l_ux: SMatrix::zeros(),
             l_uu: w.r * dt,
         };
-        for j in 0..NX {
-            let (_, g, h) = self.range_term(j, x[j]);
+        for &j in self.limited() {
+            let (l, g, h) = self.range_term(j, x[j]);
+            e.l += dt * l;
             e.l_x[j] += dt * g;
             e.l_xx[(j, j)] += dt * h;
         }
         if let Some(off) = self.previous_control {
             // dt * 1/2 rate' Rd rate with rate = (u - x[off..]) / dt.
-            let g = w.rd * rate;
+            let g = rd_rate;
             e.l_u += g;
             let mut lx_prev = e.l_x.fixed_rows_mut::<NU>(off);
             lx_prev -= g;

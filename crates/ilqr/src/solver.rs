@@ -78,6 +78,10 @@ impl Settings {
     }
 }
 
+/// Predicted relative improvement below which a failed line search means the solve sits at
+/// a stationary point to machine precision (about 500 ulp of the cost).
+const STATIONARY: f64 = 1e-13;
+
 /// Tassa 2012's quadratic regularisation schedule.
 #[derive(Debug, Clone, Copy)]
 struct Regularization {
@@ -272,6 +276,11 @@ where
                 }
                 None => {
                     self.sol.trace.push(TraceEntry { cost, mu: reg.mu, step_length: 0.0, expected_reduction: dv.decrease(1.0) });
+                    // No step helps and the model promises less than rounding can resolve:
+                    // stationary to machine precision (reached when tol is below it).
+                    if dv.decrease(1.0) <= STATIONARY * scale {
+                        return Status::Converged;
+                    }
                     reg.increase(&s);
                     if reg.mu > s.mu_max {
                         return Status::Diverged;
