@@ -8,6 +8,16 @@ use crate::blend::{AnyBank, PyBlendedPolicy, PyWeightMap};
 use crate::convert::{raw_vector, values, vector_out};
 use crate::errors::{value_error, PyResultExt};
 
+/// The online assist loop (SPEC 7-8), one `tick` per control period of the bank's dt.
+///
+/// Waits for the motion onset (shoulder velocity > 0.2 rad/s), averages the 12 features
+/// (8 EMG envelopes as a fraction of MVC, q1, q2, qd1, qd2) over the `window_ms` ending
+/// `latency_ms` before the onset, estimates the goal with `goal_model = (coef, intercept)`
+/// (e.g. `GoalEstimator.to_linear()`), turns it into blend weights with `weights` and blends
+/// the bank from the onset on (step 0 at the onset). Before the onset and past the horizon
+/// it commands 0 MPa (vent: the exoskeleton is passive). Any non-finite input, or time going
+/// backwards, latches a fault and 0 MPa until `reset()`. Every command is finite and inside
+/// 0-0.8 MPa.
 #[pyclass(name = "AssistController", module = "goalassist._core")]
 pub struct PyAssistController {
     inner: AssistController,

@@ -337,7 +337,10 @@ impl PyPamParams {
     }
 }
 
-/// Two-link arm with one flexor PAM per joint (SPEC 3.4).
+/// Two-link arm with one flexor PAM per joint (SPEC 3.4), the plant the policies are
+/// optimised for. State (8) `[q1, q2, qd1, qd2, P1, P2, Pref1_prev, Pref2_prev]`, control
+/// `[Pref1, Pref2]` (MPa, limited to 0-0.8). `arm` is a `TwoLinkArm` or a `Subject`;
+/// `pam` one `PamParams` for both joints or a (shoulder, elbow) pair.
 #[pyclass(name = "ArmPam", module = "goalassist._core", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyArmPam {
@@ -507,6 +510,8 @@ macro_rules! with_linear {
     };
 }
 
+/// Discrete linear model `x' = A x + B u` (SPEC 3.5); `dt` is bookkeeping only.
+/// Sizes `(nx, nu)`: (1, 1), (2, 1), (2, 2), (4, 2).
 #[pyclass(name = "LinearModel", module = "goalassist._core", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyLinearModel {

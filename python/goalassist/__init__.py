@@ -14,8 +14,8 @@ EMG and motor-goal estimation
     Trial, TrialSet, TrialFileError, save_trials, load_trials, read_c3d,
     onset_features, trial_features, feature_window, select_latency, LatencySelection,
     GoalEstimator
-Simulated subjects
-    SimulatedSubject
+Simulated subjects and the study
+    SimulatedSubject, StudyConfig, run_study, StudyResult, write_report
 """
 
 from ._core import ArmPam, AssistController, BlendedPolicy, LinearModel, PamParams, PolicyFileError, TwoLinkArm, WeightMap
@@ -25,7 +25,9 @@ from .estimator import GoalEstimator
 from .features import LatencySelection, feature_window, onset_features, select_latency, trial_features
 from .planning import Cost, Policy, Solution, ThrowWeights, plan_throw, solve
 from .policy_io import load_policies, save_policies
+from .report import write_report
 from .simulated_subject import SimulatedSubject
+from .study import StudyConfig, StudyResult, run_study
 from .subject import ExoskeletonLinks, Subject
 from .throw import BallFlight, ThrowTask, ball_flight
 from .trials import Trial, TrialFileError, TrialSet, load_trials, read_c3d, save_trials
@@ -45,6 +47,8 @@ __all__ = [
     "Policy",
     "PolicyFileError",
     "SimulatedSubject",
+    "StudyConfig",
+    "StudyResult",
     "Solution",
     "Subject",
     "ThrowTask",
@@ -66,9 +70,11 @@ __all__ = [
     "percent_mvc",
     "plan_throw",
     "read_c3d",
+    "run_study",
     "save_policies",
     "save_trials",
     "select_latency",
     "solve",
     "trial_features",
+    "write_report",
 ]
