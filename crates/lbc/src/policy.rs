@@ -38,8 +38,24 @@ fn all_finite<'a>(mut it: impl Iterator<Item = &'a f64>) -> bool {
 
 impl<const NX: usize, const NU: usize> Policy<NX, NU> {
     /// Checked construction from the solution arrays (`x`, `v`, `v_x`, `v_xx` with `N + 1`
-    /// knots; `u`, `feedback` with `N`).
+    /// knots; `u`, `feedback` with `N`); `v_xx` is projected onto the PSD cone.
     pub fn new(
+        x: Vec<SVector<f64, NX>>,
+        u: Vec<SVector<f64, NU>>,
+        feedback: Vec<SMatrix<f64, NU, NX>>,
+        v: Vec<f64>,
+        v_x: Vec<SVector<f64, NX>>,
+        v_xx: Vec<SMatrix<f64, NX, NX>>,
+        dt: f64,
+    ) -> Result<Self, Error> {
+        let mut p = Self::from_projected(x, u, feedback, v, v_x, v_xx, dt)?;
+        p.v_xx = p.v_xx.iter().map(project_psd).collect();
+        Ok(p)
+    }
+
+    /// As [`Policy::new`] for `v_xx` that is already projected (a loaded bank): no second
+    /// projection, so a save/load round trip is bit-exact.
+    pub(crate) fn from_projected(
         x: Vec<SVector<f64, NX>>,
         u: Vec<SVector<f64, NU>>,
         feedback: Vec<SMatrix<f64, NU, NX>>,
@@ -71,27 +87,7 @@ impl<const NX: usize, const NU: usize> Policy<NX, NU> {
         if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
             return Err(Error::NonFinite { name });
         }
-        let v_xx = v_xx.iter().map(project_psd).collect();
         Ok(Self { x, u, feedback, v, v_x, v_xx, dt })
-    }
-
-    /// As [`Policy::new`] for `vxx` that is already projected (a loaded bank): no second
-    /// projection, so a save/load round trip is bit-exact.
-    pub(crate) fn from_projected(
-        x: Vec<SVector<f64, NX>>,
-        u: Vec<SVector<f64, NU>>,
-        feedback: Vec<SMatrix<f64, NU, NX>>,
-        v: Vec<f64>,
-        v_x: Vec<SVector<f64, NX>>,
-        v_xx: Vec<SMatrix<f64, NX, NX>>,
-        dt: f64,
-    ) -> Result<Self, Error> {
-        let mut p = Self::new(x, u, feedback, v, v_x, vec![SMatrix::zeros(); v_xx.len()], dt)?;
-        if !v_xx.iter().all(|m| m.iter().all(|v| v.is_finite())) {
-            return Err(Error::NonFinite { name: "vxx" });
-        }
-        p.v_xx = v_xx;
-        Ok(p)
     }
 
     /// From an iLQR solution solved with step `dt`.
