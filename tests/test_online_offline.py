@@ -1,7 +1,6 @@
 """The Rust controller's online goal estimate equals the offline pipeline's
 `est.predict(onset_features(trial))` on the same simulated trial."""
 
-import numpy as np
 import pytest
 
 import goalassist as ga

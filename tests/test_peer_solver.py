@@ -20,7 +20,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import goalassist as ga
 
 crocoddyl = pytest.importorskip("crocoddyl")
 pin = pytest.importorskip("pinocchio")

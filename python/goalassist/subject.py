@@ -121,7 +121,7 @@ class Subject:
         return self.forearm_length + 0.5 * self.hand_length
 
     def _links(self) -> tuple[_Body, _Body]:
-        m, h = self.body_mass, self.height
+        m = self.body_mass
         lu, lf = self.upper_arm_length, self.forearm_length
         ua, fh = WINTER_UPPER_ARM, WINTER_FOREARM_HAND
         upper = [_Body(ua.mass * m, ua.com * lu, ua.mass * m * (ua.gyration * lu) ** 2)]
