@@ -102,7 +102,10 @@ pub fn backward_pass<const NX: usize, const NU: usize>(
             noise_g[t] = g;
         }
         let q_ux = e.l_ux + fu_vxx * f.f_x;
-        let (q_uu_reg, q_ux_reg) = if gaps.is_some() {
+        let (q_uu_reg, q_ux_reg) = if mu == 0.0 {
+            // The common case (the schedule drops mu to 0): skip two products that vanish.
+            (q_uu, q_ux)
+        } else if gaps.is_some() {
             // crocoddyl's: mu I on Q_uu here and on V_xx (in carry_gap).
             (q_uu + SMatrix::<f64, NU, NU>::identity() * mu, q_ux)
         } else {
@@ -120,7 +123,8 @@ pub fn backward_pass<const NX: usize, const NU: usize>(
 
         let kt = big_k.transpose();
         value.v_x[t] = q_x + kt * q_u;
-        let v_xx = q_xx + kt * q_uu * big_k + kt * q_ux + q_ux.transpose() * big_k;
+        // K' Q_uu K + K' Q_ux factored as K' (Q_uu K + Q_ux): a third fewer products.
+        let v_xx = q_xx + kt * (q_uu * big_k + q_ux) + q_ux.transpose() * big_k;
         value.v_xx[t] = (v_xx + v_xx.transpose()) * 0.5;
         dv.linear += k.dot(&q_u);
         dv.quadratic += 0.5 * k.dot(&(q_uu * k));

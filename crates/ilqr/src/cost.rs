@@ -55,6 +55,12 @@ impl<const NX: usize> Default for TerminalExpansion<NX> {
 pub trait Cost<const NX: usize, const NU: usize>: Send + Sync {
     fn running(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> f64;
     fn running_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> CostExpansion<NX, NU>;
+    /// `(running, running_expansion)` at one knot, the value exactly [`Cost::running`]'s;
+    /// a cost whose expansion already carries that value overrides it to skip the second
+    /// evaluation (the solver's trial steps call this).
+    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> (f64, CostExpansion<NX, NU>) {
+        (self.running(x, u, dt), self.running_expansion(x, u, dt))
+    }
     fn terminal(&self, x: &SVector<f64, NX>) -> f64;
     fn terminal_expansion(&self, x: &SVector<f64, NX>) -> TerminalExpansion<NX>;
 }
@@ -227,8 +233,10 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
         let dx = x - w.x_ref;
         let rate = self.rate(x, u, dt);
         let (r_du, rd_rate, q_dx) = (w.r * du, w.rd * rate, w.q * dx);
+        // Summed in `running`'s order, so that `l` is bit for bit the value `running` gives.
+        let mut l = 0.5 * (du.dot(&r_du) + rate.dot(&rd_rate) + dx.dot(&q_dx));
         let mut e = CostExpansion {
-            l: 0.5 * dt * (du.dot(&r_du) + rate.dot(&rd_rate) + dx.dot(&q_dx)),
+            l: 0.0,
             l_x: q_dx * dt,
             l_u: r_du * dt,
             l_xx: w.q * dt,
@@ -236,11 +244,12 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
             l_uu: w.r * dt,
         };
         for &j in self.limited() {
-            let (l, g, h) = self.range_term(j, x[j]);
-            e.l += dt * l;
+            let (lj, g, h) = self.range_term(j, x[j]);
+            l += lj;
             e.l_x[j] += dt * g;
             e.l_xx[(j, j)] += dt * h;
         }
+        e.l = dt * l;
         if let Some(off) = self.previous_control {
             // dt * 1/2 rate' Rd rate with rate = (u - x[off..]) / dt.
             let g = rd_rate;
@@ -254,6 +263,11 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
             lux_prev -= w.rd / dt;
         }
         e
+    }
+
+    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> (f64, CostExpansion<NX, NU>) {
+        let e = self.running_expansion(x, u, dt);
+        (e.l, e)
     }
 
     fn terminal(&self, x: &SVector<f64, NX>) -> f64 {
@@ -343,6 +357,19 @@ mod tests {
                     assert!((col[r] - e.l_uu[(r, j)]).abs() <= 1e-6 * col[r].abs().max(h_scale), "l_uu[{r},{j}]");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_expansion_carries_the_running_cost_bit_for_bit() {
+        // The solver's full-step trials take their cost from the expansion: it must be the
+        // value `running` gives, or a reused expansion would shift the line search.
+        let c = throw_like();
+        for i in 0..6 {
+            let (x, u) = (sample_x(i), Vector2::new(0.3 - 0.2 * i as f64, 0.5 + 0.1 * i as f64));
+            let (l, e) = c.running_with_expansion(&x, &u, 1e-3);
+            assert_eq!(l.to_bits(), c.running(&x, &u, 1e-3).to_bits());
+            assert_eq!(e, c.running_expansion(&x, &u, 1e-3));
         }
     }
 

@@ -3,22 +3,88 @@
 
 use nalgebra::SVector;
 
+use crate::cost::{Cost, CostExpansion, TerminalExpansion};
+use crate::dynamics::{ControlBounds, Dynamics, Linearization};
 use crate::solution::Gains;
-use crate::cost::Cost;
-use crate::dynamics::{ControlBounds, Dynamics};
 
-/// Open-loop rollout of `u` from `x[0]`, writing `x[1..]`; returns the total cost.
-pub fn rollout<M, C, const NX: usize, const NU: usize>(model: &M, cost: &C, dt: f64, u: &[SVector<f64, NU>], x: &mut [SVector<f64, NX>]) -> f64
+/// The model's and the cost's expansions along a trajectory (what the backward pass reads).
+#[derive(Debug, Clone)]
+pub struct Expansions<const NX: usize, const NU: usize> {
+    pub lin: Vec<Linearization<NX, NU>>,
+    pub exp: Vec<CostExpansion<NX, NU>>,
+    pub terminal: TerminalExpansion<NX>,
+}
+
+impl<const NX: usize, const NU: usize> Expansions<NX, NU> {
+    pub fn with_horizon(horizon: usize) -> Self {
+        Self { lin: vec![Linearization::default(); horizon], exp: vec![CostExpansion::default(); horizon], terminal: TerminalExpansion::default() }
+    }
+}
+
+/// Running cost at knot `t` and the next state; with `ex`, also the expansions there, from
+/// the same evaluations ([`Dynamics::linearize`] gives the step, the cost's expansion its
+/// value), so a pass that writes them spares the later linearisation a second model step.
+#[inline(always)]
+fn advance<M, C, const NX: usize, const NU: usize>(
+    model: &M,
+    cost: &C,
+    dt: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    t: usize,
+    ex: &mut Option<&mut Expansions<NX, NU>>,
+) -> (f64, SVector<f64, NX>)
+where
+    M: Dynamics<NX, NU>,
+    C: Cost<NX, NU>,
+{
+    match ex {
+        Some(ex) => {
+            let (l, e) = cost.running_with_expansion(x, u, dt);
+            ex.exp[t] = e;
+            ex.lin[t] = model.linearize(x, u, dt);
+            (l, ex.lin[t].x_next)
+        }
+        None => (cost.running(x, u, dt), model.step(x, u, dt)),
+    }
+}
+
+/// Terminal cost at `x`; with `ex`, also its expansion.
+#[inline(always)]
+fn finish<C, const NX: usize, const NU: usize>(cost: &C, x: &SVector<f64, NX>, ex: Option<&mut Expansions<NX, NU>>) -> f64
+where
+    C: Cost<NX, NU>,
+{
+    match ex {
+        Some(ex) => {
+            ex.terminal = cost.terminal_expansion(x);
+            ex.terminal.l
+        }
+        None => cost.terminal(x),
+    }
+}
+
+/// Open-loop rollout of `u` from `x[0]`, writing `x[1..]` (and, with `ex`, the expansions
+/// along it); returns the total cost.
+pub fn rollout<M, C, const NX: usize, const NU: usize>(
+    model: &M,
+    cost: &C,
+    dt: f64,
+    u: &[SVector<f64, NU>],
+    x: &mut [SVector<f64, NX>],
+    mut ex: Option<&mut Expansions<NX, NU>>,
+) -> f64
 where
     M: Dynamics<NX, NU>,
     C: Cost<NX, NU>,
 {
     let mut total = 0.0;
     for t in 0..u.len() {
-        total += cost.running(&x[t], &u[t], dt);
-        x[t + 1] = model.step(&x[t], &u[t], dt);
+        let (l, next) = advance(model, cost, dt, &x[t], &u[t], t, &mut ex);
+        total += l;
+        x[t + 1] = next;
     }
-    total + cost.terminal(&x[u.len()])
+    total + finish(cost, &x[u.len()], ex)
 }
 
 /// Closed-loop rollout around the nominal `(x_bar, u_bar)` with step length `s` from `x0`,
@@ -28,6 +94,7 @@ where
 /// (FDDP's nonlinear rollout, Mastalli et al. 2020) each knot lands `(1 - s) f_t` short of
 /// it, `x_new,t = f(x_new,t-1, u_new,t-1) - (1 - s) f_t`, `x_new,0 = x0 - (1 - s) f_0`: a
 /// step of length `s` closes the gaps by the fraction `s`, and `s = 1` is the gap-free pass.
+/// With `ex` the expansions along the new trajectory are written too (see [`rollout`]).
 #[allow(clippy::too_many_arguments)]
 pub fn forward_pass<M, C, const NX: usize, const NU: usize>(
     model: &M,
@@ -42,6 +109,7 @@ pub fn forward_pass<M, C, const NX: usize, const NU: usize>(
     s: f64,
     x_new: &mut [SVector<f64, NX>],
     u_new: &mut [SVector<f64, NU>],
+    mut ex: Option<&mut Expansions<NX, NU>>,
 ) -> f64
 where
     M: Dynamics<NX, NU>,
@@ -59,11 +127,12 @@ where
         x_new[t] = land(next, t);
         let u = u_bar[t] + gains.feedforward[t] * s + gains.feedback[t] * (x_new[t] - x_bar[t]);
         u_new[t] = bounds.clamp(&u);
-        total += cost.running(&x_new[t], &u_new[t], dt);
-        next = model.step(&x_new[t], &u_new[t], dt);
+        let (l, x_next) = advance(model, cost, dt, &x_new[t], &u_new[t], t, &mut ex);
+        total += l;
+        next = x_next;
     }
     x_new[n] = land(next, n);
-    total + cost.terminal(&x_new[n])
+    total + finish(cost, &x_new[n], ex)
 }
 
 /// Total cost of the given states and controls, whether or not they are a rollout.

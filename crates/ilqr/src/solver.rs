@@ -27,9 +27,9 @@
 use nalgebra::SVector;
 
 use crate::backward_pass::{backward_pass, gap_correction, ExpectedReduction};
-use crate::cost::{Cost, CostExpansion, TerminalExpansion};
-use crate::dynamics::{ControlBounds, Dynamics, Linearization};
-use crate::forward_pass::{forward_pass, rollout, trajectory_cost};
+use crate::cost::Cost;
+use crate::dynamics::{ControlBounds, Dynamics};
+use crate::forward_pass::{forward_pass, rollout, trajectory_cost, Expansions};
 use crate::noise::MotorNoise;
 use crate::solution::{Solution, Status, TraceEntry};
 use crate::Error;
@@ -148,9 +148,12 @@ pub struct Ilqr<M, C, const NX: usize, const NU: usize> {
     bounds: ControlBounds<NU>,
     settings: Settings,
     sol: Solution<NX, NU>,
-    lin: Vec<Linearization<NX, NU>>,
-    exp: Vec<CostExpansion<NX, NU>>,
-    terminal: TerminalExpansion<NX>,
+    /// Expansions at the nominal, current when `expanded`.
+    ex: Expansions<NX, NU>,
+    /// Expansions along the latest full-step trial: the next nominal's when it is accepted,
+    /// which is most iterations, so the model is evaluated once per knot and iteration.
+    trial: Expansions<NX, NU>,
+    expanded: bool,
     x_new: Vec<SVector<f64, NX>>,
     u_new: Vec<SVector<f64, NU>>,
     noise: MotorNoise<NU>,
@@ -186,9 +189,9 @@ where
             bounds,
             settings,
             sol: Solution::with_horizon(horizon, settings.max_iter),
-            lin: vec![Linearization::default(); horizon],
-            exp: vec![CostExpansion::default(); horizon],
-            terminal: TerminalExpansion::default(),
+            ex: Expansions::with_horizon(horizon),
+            trial: Expansions::with_horizon(horizon),
+            expanded: false,
             x_new: vec![SVector::zeros(); horizon + 1],
             u_new: vec![SVector::zeros(); horizon],
             noise: MotorNoise::none(),
@@ -306,7 +309,8 @@ where
         self.reset(x0);
         self.feasible = true;
         self.sol.x[0] = *x0;
-        self.sol.cost = rollout(&self.model, &self.cost, self.dt, &self.sol.u, &mut self.sol.x);
+        self.sol.cost = rollout(&self.model, &self.cost, self.dt, &self.sol.u, &mut self.sol.x, Some(&mut self.ex));
+        self.expanded = true;
         self.iterate_and_finalize()
     }
 
@@ -314,6 +318,7 @@ where
     fn run_with_gaps(&mut self, x0: &SVector<f64, NX>) -> Result<&Solution<NX, NU>, Error> {
         self.reset(x0);
         self.feasible = false;
+        self.expanded = false;
         self.sol.cost = trajectory_cost(&self.cost, self.dt, &self.sol.x, &self.sol.u);
         self.iterate_and_finalize()
     }
@@ -325,7 +330,8 @@ where
                 // The guess itself is not priced finitely: report the rollout of its controls.
                 self.feasible = true;
                 self.sol.x[0] = self.x0;
-                self.sol.cost = rollout(&self.model, &self.cost, self.dt, &self.sol.u, &mut self.sol.x);
+                self.sol.cost = rollout(&self.model, &self.cost, self.dt, &self.sol.u, &mut self.sol.x, Some(&mut self.ex));
+                self.expanded = true;
             }
             return Ok(&self.sol);
         }
@@ -334,14 +340,19 @@ where
         Ok(&self.sol)
     }
 
-    /// Linearise along the nominal; with gaps open, also measure them.
+    /// Linearise along the nominal (unless the pass that made it already did); with gaps
+    /// open, also measure them.
     fn linearize(&mut self) {
-        let Self { model, cost, dt, sol, lin, exp, terminal, x0, gaps, feasible, .. } = self;
-        for t in 0..sol.u.len() {
-            lin[t] = model.linearize(&sol.x[t], &sol.u[t], *dt);
-            exp[t] = cost.running_expansion(&sol.x[t], &sol.u[t], *dt);
+        let Self { model, cost, dt, sol, ex, expanded, x0, gaps, feasible, .. } = self;
+        let Expansions { lin, exp, terminal } = ex;
+        if !*expanded {
+            for t in 0..sol.u.len() {
+                lin[t] = model.linearize(&sol.x[t], &sol.u[t], *dt);
+                exp[t] = cost.running_expansion(&sol.x[t], &sol.u[t], *dt);
+            }
+            *terminal = cost.terminal_expansion(&sol.x[sol.u.len()]);
+            *expanded = true;
         }
-        *terminal = cost.terminal_expansion(&sol.x[sol.u.len()]);
         if !*feasible {
             gaps[0] = *x0 - sol.x[0];
             for t in 0..sol.u.len() {
@@ -351,7 +362,7 @@ where
     }
 
     fn backward(&mut self, mu: f64) -> Option<ExpectedReduction> {
-        let Self { bounds, sol, lin, exp, terminal, noise, noise_g, gaps, feasible, .. } = self;
+        let Self { bounds, sol, ex: Expansions { lin, exp, terminal }, noise, noise_g, gaps, feasible, .. } = self;
         if *feasible {
             backward_pass(lin, exp, terminal, &sol.u, bounds, mu, &mut sol.gains, &mut sol.value, noise, noise_g, None)
         } else {
@@ -362,14 +373,16 @@ where
     }
 
     /// Trial step of length `step` into `(x_new, u_new)`; its deterministic cost and the
-    /// reduction the model predicts for it.
+    /// reduction the model predicts for it. A full step also expands along its trajectory
+    /// (into `trial`): full steps are the ones usually accepted.
     fn try_step(&mut self, step: f64, dv: &ExpectedReduction) -> (f64, f64) {
-        let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, feasible, .. } = self;
+        let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, feasible, trial, .. } = self;
+        let trial = (step == 1.0).then_some(trial);
         if *feasible {
-            let new_det = forward_pass(model, c, *dt, bounds, &sol.x[0], None, &sol.x, &sol.u, &sol.gains, step, x_new, u_new);
+            let new_det = forward_pass(model, c, *dt, bounds, &sol.x[0], None, &sol.x, &sol.u, &sol.gains, step, x_new, u_new, trial);
             (new_det, dv.decrease(step))
         } else {
-            let new_det = forward_pass(model, c, *dt, bounds, x0, Some(gaps), &sol.x, &sol.u, &sol.gains, step, x_new, u_new);
+            let new_det = forward_pass(model, c, *dt, bounds, x0, Some(gaps), &sol.x, &sol.u, &sol.gains, step, x_new, u_new, trial);
             let correction = gap_correction(gaps, &sol.value, &sol.x, x_new);
             (new_det, dv.decrease(step) + (step - step * step) * correction)
         }
@@ -446,8 +459,7 @@ where
             }
             match accepted {
                 Some((new_det, new_cost, expected)) => {
-                    std::mem::swap(&mut self.sol.x, &mut self.x_new);
-                    std::mem::swap(&mut self.sol.u, &mut self.u_new);
+                    self.accept_trial(step == 1.0);
                     self.sol.cost = new_det;
                     self.sol.iterations += 1;
                     self.sol.trace.push(TraceEntry { cost: new_cost, mu: reg.mu, step_length: step, expected_reduction: expected });
@@ -482,6 +494,17 @@ where
         Status::MaxIterations
     }
 
+    /// The trial `(x_new, u_new)` becomes the nominal; `expanded`: the trial wrote its
+    /// expansions (a full step), which then are the nominal's.
+    fn accept_trial(&mut self, expanded: bool) {
+        std::mem::swap(&mut self.sol.x, &mut self.x_new);
+        std::mem::swap(&mut self.sol.u, &mut self.u_new);
+        if expanded {
+            std::mem::swap(&mut self.ex, &mut self.trial);
+        }
+        self.expanded = expanded;
+    }
+
     /// Gains and value expansion at the final nominal with mu = 0 (or the smallest mu that
     /// factorises), and the cost-to-go of the returned trajectory.
     fn finalize(&mut self) {
@@ -489,10 +512,9 @@ where
             // Gaps still open: track the nominal in closed loop from x0 (no feedforward).
             self.linearize(); // the gaps of the last accepted nominal
             self.sol.gains.feedforward.iter_mut().for_each(|k| k.fill(0.0));
-            let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, .. } = self;
-            forward_pass(model, c, *dt, bounds, x0, Some(gaps), &sol.x, &sol.u, &sol.gains, 1.0, x_new, u_new);
-            std::mem::swap(&mut self.sol.x, &mut self.x_new);
-            std::mem::swap(&mut self.sol.u, &mut self.u_new);
+            let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, trial, .. } = self;
+            forward_pass(model, c, *dt, bounds, x0, Some(gaps), &sol.x, &sol.u, &sol.gains, 1.0, x_new, u_new, Some(trial));
+            self.accept_trial(true);
             self.feasible = true;
         }
         self.linearize();
