@@ -61,6 +61,7 @@ impl ExpectedReduction {
 /// defects of a multiple-shooting nominal) are carried in the value model; `None` is a
 /// nominal that is a rollout (and runs exactly the gap-free arithmetic).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn backward_pass<const NX: usize, const NU: usize>(
     lin: &[Linearization<NX, NU>],
     exp: &[CostExpansion<NX, NU>],
@@ -138,6 +139,7 @@ pub fn backward_pass<const NX: usize, const NU: usize>(
 /// Regularise knot `t`'s value Hessian (`V_xx + mu I`), re-centre its value model on the
 /// state the dynamics reach (`V_x += V_xx f`) and add the gap's terms to the expected
 /// reduction.
+#[inline(always)]
 fn carry_gap<const NX: usize>(value: &mut ValueExpansion<NX>, t: usize, f: &SVector<f64, NX>, mu: f64, dv: &mut ExpectedReduction) {
     if mu != 0.0 {
         value.v_xx[t] += SMatrix::<f64, NX, NX>::identity() * mu;
@@ -152,6 +154,7 @@ fn carry_gap<const NX: usize>(value: &mut ValueExpansion<NX>, t: usize, f: &SVec
 /// trajectory is `x_new` around the nominal `x_bar` is predicted to reduce the cost by
 /// `decrease(s) + (s - s^2) c` with `c = -sum_t f_t' V_xx,t (x_new,t - x_bar,t)` (crocoddyl's
 /// FDDP model; the term vanishes at `s = 1`, when the gaps close).
+#[inline(always)]
 pub fn gap_correction<const NX: usize>(gaps: &[SVector<f64, NX>], value: &ValueExpansion<NX>, x_bar: &[SVector<f64, NX>], x_new: &[SVector<f64, NX>]) -> f64 {
     let mut c = 0.0;
     for t in 0..gaps.len() {

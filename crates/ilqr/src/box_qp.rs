@@ -16,6 +16,7 @@ pub struct BoxQpSolution<const N: usize> {
 
 impl<const N: usize> BoxQpSolution<N> {
     /// `H_ff^-1 B_f` on the free rows, zero on the clamped rows.
+    #[inline(always)]
     pub fn solve_free<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
         self.factor.solve(&mask_rows(b, &self.free))
     }
@@ -61,6 +62,7 @@ fn clamped_set<const N: usize>(x: &SVector<f64, N>, grad: &SVector<f64, N>, lowe
 
 /// Solve the box QP from the warm start `x0`. `None` if `H_ff` is not positive definite
 /// (the caller raises its regularisation).
+#[inline(always)]
 pub fn box_qp<const N: usize>(
     h: &SMatrix<f64, N, N>,
     g: &SVector<f64, N>,

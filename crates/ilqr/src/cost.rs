@@ -55,11 +55,12 @@ impl<const NX: usize> Default for TerminalExpansion<NX> {
 pub trait Cost<const NX: usize, const NU: usize>: Send + Sync {
     fn running(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> f64;
     fn running_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> CostExpansion<NX, NU>;
-    /// `(running, running_expansion)` at one knot, the value exactly [`Cost::running`]'s;
+    /// [`Cost::running_expansion`] into `out`, returning exactly [`Cost::running`]'s value;
     /// a cost whose expansion already carries that value overrides it to skip the second
     /// evaluation (the solver's trial steps call this).
-    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> (f64, CostExpansion<NX, NU>) {
-        (self.running(x, u, dt), self.running_expansion(x, u, dt))
+    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64, out: &mut CostExpansion<NX, NU>) -> f64 {
+        *out = self.running_expansion(x, u, dt);
+        self.running(x, u, dt)
     }
     fn terminal(&self, x: &SVector<f64, NX>) -> f64;
     fn terminal_expansion(&self, x: &SVector<f64, NX>) -> TerminalExpansion<NX>;
@@ -189,6 +190,46 @@ impl<const NX: usize, const NU: usize> QuadraticCost<NX, NU> {
         &self.w
     }
 
+    /// The expansion, written in place into `e` (it is large: no temporary to copy).
+    #[inline]
+    fn expand_into(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64, e: &mut CostExpansion<NX, NU>) {
+        let w = &self.w;
+        let du = u - w.u_ref;
+        let dx = x - w.x_ref;
+        let rate = self.rate(x, u, dt);
+        let (r_du, rd_rate, q_dx) = (w.r * du, w.rd * rate, w.q * dx);
+        // Summed in `running`'s order, so that `l` is bit for bit the value `running` gives.
+        let mut l = 0.5 * (du.dot(&r_du) + rate.dot(&rd_rate) + dx.dot(&q_dx));
+        *e = CostExpansion {
+            l: 0.0,
+            l_x: q_dx * dt,
+            l_u: r_du * dt,
+            l_xx: w.q * dt,
+            l_ux: SMatrix::zeros(),
+            l_uu: w.r * dt,
+        };
+        for &j in self.limited() {
+            let (lj, g, h) = self.range_term(j, x[j]);
+            l += lj;
+            e.l_x[j] += dt * g;
+            e.l_xx[(j, j)] += dt * h;
+        }
+        e.l = dt * l;
+        if let Some(off) = self.previous_control {
+            // dt * 1/2 rate' Rd rate with rate = (u - x[off..]) / dt.
+            let g = rd_rate;
+            e.l_u += g;
+            let mut lx_prev = e.l_x.fixed_rows_mut::<NU>(off);
+            lx_prev -= g;
+            e.l_uu += w.rd / dt;
+            let mut lxx_prev = e.l_xx.fixed_view_mut::<NU, NU>(off, off);
+            lxx_prev += w.rd / dt;
+            let mut lux_prev = e.l_ux.fixed_columns_mut::<NU>(off);
+            lux_prev -= w.rd / dt;
+        }
+    }
+
+
     fn rate(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> SVector<f64, NU> {
         match self.previous_control {
             Some(off) => (u - x.fixed_rows::<NU>(off)) / dt,
@@ -216,6 +257,7 @@ impl<const NX: usize, const NU: usize> QuadraticCost<NX, NU> {
 }
 
 impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
+    #[inline]
     fn running(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> f64 {
         let du = u - self.w.u_ref;
         let dx = x - self.w.x_ref;
@@ -227,47 +269,17 @@ impl<const NX: usize, const NU: usize> Cost<NX, NU> for QuadraticCost<NX, NU> {
         dt * l
     }
 
+    #[inline]
     fn running_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> CostExpansion<NX, NU> {
-        let w = &self.w;
-        let du = u - w.u_ref;
-        let dx = x - w.x_ref;
-        let rate = self.rate(x, u, dt);
-        let (r_du, rd_rate, q_dx) = (w.r * du, w.rd * rate, w.q * dx);
-        // Summed in `running`'s order, so that `l` is bit for bit the value `running` gives.
-        let mut l = 0.5 * (du.dot(&r_du) + rate.dot(&rd_rate) + dx.dot(&q_dx));
-        let mut e = CostExpansion {
-            l: 0.0,
-            l_x: q_dx * dt,
-            l_u: r_du * dt,
-            l_xx: w.q * dt,
-            l_ux: SMatrix::zeros(),
-            l_uu: w.r * dt,
-        };
-        for &j in self.limited() {
-            let (lj, g, h) = self.range_term(j, x[j]);
-            l += lj;
-            e.l_x[j] += dt * g;
-            e.l_xx[(j, j)] += dt * h;
-        }
-        e.l = dt * l;
-        if let Some(off) = self.previous_control {
-            // dt * 1/2 rate' Rd rate with rate = (u - x[off..]) / dt.
-            let g = rd_rate;
-            e.l_u += g;
-            let mut lx_prev = e.l_x.fixed_rows_mut::<NU>(off);
-            lx_prev -= g;
-            e.l_uu += w.rd / dt;
-            let mut lxx_prev = e.l_xx.fixed_view_mut::<NU, NU>(off, off);
-            lxx_prev += w.rd / dt;
-            let mut lux_prev = e.l_ux.fixed_columns_mut::<NU>(off);
-            lux_prev -= w.rd / dt;
-        }
+        let mut e = CostExpansion::default();
+        self.expand_into(x, u, dt, &mut e);
         e
     }
 
-    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64) -> (f64, CostExpansion<NX, NU>) {
-        let e = self.running_expansion(x, u, dt);
-        (e.l, e)
+    #[inline]
+    fn running_with_expansion(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64, out: &mut CostExpansion<NX, NU>) -> f64 {
+        self.expand_into(x, u, dt, out);
+        out.l
     }
 
     fn terminal(&self, x: &SVector<f64, NX>) -> f64 {
@@ -367,7 +379,8 @@ mod tests {
         let c = throw_like();
         for i in 0..6 {
             let (x, u) = (sample_x(i), Vector2::new(0.3 - 0.2 * i as f64, 0.5 + 0.1 * i as f64));
-            let (l, e) = c.running_with_expansion(&x, &u, 1e-3);
+            let mut e = CostExpansion::default();
+            let l = c.running_with_expansion(&x, &u, 1e-3, &mut e);
             assert_eq!(l.to_bits(), c.running(&x, &u, 1e-3).to_bits());
             assert_eq!(e, c.running_expansion(&x, &u, 1e-3));
         }

@@ -40,10 +40,11 @@ where
 {
     match ex {
         Some(ex) => {
-            let (l, e) = cost.running_with_expansion(x, u, dt);
-            ex.exp[t] = e;
-            ex.lin[t] = model.linearize(x, u, dt);
-            (l, ex.lin[t].x_next)
+            // Slots first: the callees then write into them, not into a copied temporary.
+            let (lin, exp) = (&mut ex.lin[t], &mut ex.exp[t]);
+            *lin = model.linearize(x, u, dt);
+            let l = cost.running_with_expansion(x, u, dt, exp);
+            (l, lin.x_next)
         }
         None => (cost.running(x, u, dt), model.step(x, u, dt)),
     }
@@ -96,6 +97,7 @@ where
 /// step of length `s` closes the gaps by the fraction `s`, and `s = 1` is the gap-free pass.
 /// With `ex` the expansions along the new trajectory are written too (see [`rollout`]).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn forward_pass<M, C, const NX: usize, const NU: usize>(
     model: &M,
     cost: &C,

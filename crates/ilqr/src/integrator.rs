@@ -7,12 +7,14 @@
 use nalgebra::{SMatrix, SVector, Vector2};
 
 /// Next `(q, v)` from the acceleration `a` at the current state.
+#[inline]
 pub fn semi_implicit_euler(q: &Vector2<f64>, v: &Vector2<f64>, a: &Vector2<f64>, dt: f64) -> (Vector2<f64>, Vector2<f64>) {
     let v_next = v + a * dt;
     (q + v_next * dt, v_next)
 }
 
 /// Rows 0..4 of `f_x` and `f_u` (the `(q', v')` rows) from `a_x = da/dx`, `a_u = da/du`.
+#[inline]
 pub fn semi_implicit_euler_jacobian<const NX: usize, const NU: usize>(
     a_x: &SMatrix<f64, 2, NX>,
     a_u: &SMatrix<f64, 2, NU>,
@@ -38,6 +40,7 @@ pub fn semi_implicit_euler_jacobian<const NX: usize, const NU: usize>(
 }
 
 /// Split a mechanical state `[q1, q2, v1, v2, ..]` into `(q, v)`.
+#[inline]
 pub fn positions_velocities<const NX: usize>(x: &SVector<f64, NX>) -> (Vector2<f64>, Vector2<f64>) {
     (Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))
 }

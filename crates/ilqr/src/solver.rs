@@ -335,13 +335,40 @@ where
             }
             return Ok(&self.sol);
         }
-        self.sol.status = self.iterate();
-        self.finalize();
+        self.sol.status = self.optimize();
         Ok(&self.sol)
+    }
+
+    /// [`Ilqr::iterate`] and [`Ilqr::finalize`]; on a CPU with AVX2 the same code compiled for
+    /// it (runtime dispatch), where the passes' small dense products run on 4-wide vectors.
+    /// Same IEEE operations in the same order (Rust never contracts to FMA, and SIMD width
+    /// does not reassociate), so the results are bit for bit the baseline build's.
+    fn optimize(&mut self) -> Status {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: `optimize_avx2` needs AVX2 only, which the running CPU has (checked).
+            return unsafe { self.optimize_avx2() };
+        }
+        self.optimize_here()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn optimize_avx2(&mut self) -> Status {
+        self.optimize_here()
+    }
+
+    /// Inlined into each dispatch target, so that its callees compile for that target.
+    #[inline(always)]
+    fn optimize_here(&mut self) -> Status {
+        let status = self.iterate();
+        self.finalize();
+        status
     }
 
     /// Linearise along the nominal (unless the pass that made it already did); with gaps
     /// open, also measure them.
+    #[inline(always)]
     fn linearize(&mut self) {
         let Self { model, cost, dt, sol, ex, expanded, x0, gaps, feasible, .. } = self;
         let Expansions { lin, exp, terminal } = ex;
@@ -361,6 +388,7 @@ where
         }
     }
 
+    #[inline(always)]
     fn backward(&mut self, mu: f64) -> Option<ExpectedReduction> {
         let Self { bounds, sol, ex: Expansions { lin, exp, terminal }, noise, noise_g, gaps, feasible, .. } = self;
         if *feasible {
@@ -375,6 +403,7 @@ where
     /// Trial step of length `step` into `(x_new, u_new)`; its deterministic cost and the
     /// reduction the model predicts for it. A full step also expands along its trajectory
     /// (into `trial`): full steps are the ones usually accepted.
+    #[inline(always)]
     fn try_step(&mut self, step: f64, dv: &ExpectedReduction) -> (f64, f64) {
         let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, feasible, trial, .. } = self;
         let trial = (step == 1.0).then_some(trial);
@@ -389,11 +418,13 @@ where
     }
 
     /// `sum_t P_t(u_t)` with the `g_t` of the latest backward pass (0 without noise).
+    #[inline(always)]
     fn noise_penalty(&self, u: &[SVector<f64, NU>]) -> f64 {
         self.noise.total_penalty(u, &self.noise_g)
     }
 
     /// Largest feedforward relative to the control it changes.
+    #[inline(always)]
     fn feedforward_size(&self) -> f64 {
         self.sol
             .gains
@@ -404,6 +435,7 @@ where
             .fold(0.0, f64::max)
     }
 
+    #[inline(always)]
     fn iterate(&mut self) -> Status {
         let s = self.settings;
         let mut reg = Regularization { mu: s.mu_init, delta: 1.0 };
@@ -496,6 +528,7 @@ where
 
     /// The trial `(x_new, u_new)` becomes the nominal; `expanded`: the trial wrote its
     /// expansions (a full step), which then are the nominal's.
+    #[inline(always)]
     fn accept_trial(&mut self, expanded: bool) {
         std::mem::swap(&mut self.sol.x, &mut self.x_new);
         std::mem::swap(&mut self.sol.u, &mut self.u_new);
@@ -507,6 +540,7 @@ where
 
     /// Gains and value expansion at the final nominal with mu = 0 (or the smallest mu that
     /// factorises), and the cost-to-go of the returned trajectory.
+    #[inline(always)]
     fn finalize(&mut self) {
         if !self.feasible {
             // Gaps still open: track the nominal in closed loop from x0 (no feedforward).

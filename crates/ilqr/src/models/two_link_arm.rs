@@ -90,9 +90,15 @@ impl TwoLinkArm {
     }
 
     /// Joint-space inertia matrix `M(q)`; depends on the elbow angle only.
+    #[inline]
     pub fn mass_matrix(&self, q2: f64) -> Matrix2<f64> {
+        self.mass_matrix_at(q2.cos())
+    }
+
+    /// `M` from `cos q2`.
+    #[inline]
+    fn mass_matrix_at(&self, cos2: f64) -> Matrix2<f64> {
         let TwoLinkArmParams { masses: [m1, m2], lengths: [l1, _], coms: [c1, c2], inertias: [i1, i2], .. } = self.p;
-        let cos2 = q2.cos();
         let m11 = i1 + i2 + m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * cos2);
         let m12 = i2 + m2 * (c2 * c2 + l1 * c2 * cos2);
         let m22 = i2 + m2 * c2 * c2;
@@ -100,36 +106,41 @@ impl TwoLinkArm {
     }
 
     /// Coriolis/centrifugal, gravity and damping terms: `C qd + G + B qd`.
-    fn bias(&self, q: &Vector2<f64>, qd: &Vector2<f64>) -> Vector2<f64> {
+    #[inline]
+    fn bias(&self, tr: &Trig, qd: &Vector2<f64>) -> Vector2<f64> {
         let TwoLinkArmParams { masses: [m1, m2], lengths: [l1, _], coms: [c1, c2], gravity: g, damping: [b1, b2], .. } =
             self.p;
-        let h = m2 * l1 * c2 * q[1].sin();
+        let h = m2 * l1 * c2 * tr.s2;
         let coriolis = Vector2::new(-h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), h * qd[0] * qd[0]);
-        let s12 = (q[0] + q[1]).sin();
-        let gravity = Vector2::new(g * ((m1 * c1 + m2 * l1) * q[0].sin() + m2 * c2 * s12), g * m2 * c2 * s12);
+        let s12 = tr.s12;
+        let gravity = Vector2::new(g * ((m1 * c1 + m2 * l1) * tr.s1 + m2 * c2 * s12), g * m2 * c2 * s12);
         coriolis + gravity + Vector2::new(b1 * qd[0], b2 * qd[1])
     }
 
     /// Joint accelerations `qdd = M^-1 (tau - C qd - G - B qd)`.
+    #[inline]
     pub fn forward_dynamics(&self, q: &Vector2<f64>, qd: &Vector2<f64>, tau: &Vector2<f64>) -> Vector2<f64> {
-        let m = self.mass_matrix(q[1]);
-        solve_spd2(&m, &(tau - self.bias(q, qd)))
+        let tr = Trig::new(q);
+        let m = self.mass_matrix_at(tr.c2);
+        solve_spd2(&m, &(tau - self.bias(&tr, qd)))
     }
 
     /// `qdd` and its analytic derivatives with respect to `q`, `qd` and `tau`.
+    #[inline]
     pub fn forward_dynamics_derivatives(&self, q: &Vector2<f64>, qd: &Vector2<f64>, tau: &Vector2<f64>) -> ForwardDynamicsDerivatives {
         let TwoLinkArmParams { masses: [m1, m2], lengths: [l1, _], coms: [c1, c2], gravity: g, damping: [b1, b2], .. } =
             self.p;
-        let m = self.mass_matrix(q[1]);
+        let tr = Trig::new(q);
+        let m = self.mass_matrix_at(tr.c2);
         let m_inv = inverse_spd2(&m);
-        let qdd = m_inv * (tau - self.bias(q, qd));
+        let qdd = m_inv * (tau - self.bias(&tr, qd));
 
         // d/dq [tau - bias - M qdd] with qdd held fixed, then premultiply by M^-1.
-        let (s2, c2q) = (q[1].sin(), q[1].cos());
+        let (s2, c2q) = (tr.s2, tr.c2);
         let h_q2 = m2 * l1 * c2 * c2q;
         let h = m2 * l1 * c2 * s2;
-        let c12 = (q[0] + q[1]).cos();
-        let dg_dq1 = Vector2::new(g * ((m1 * c1 + m2 * l1) * q[0].cos() + m2 * c2 * c12), g * m2 * c2 * c12);
+        let c12 = tr.c12;
+        let dg_dq1 = Vector2::new(g * ((m1 * c1 + m2 * l1) * tr.c1 + m2 * c2 * c12), g * m2 * c2 * c12);
         let dg_dq2 = Vector2::new(g * m2 * c2 * c12, g * m2 * c2 * c12);
         let dcor_dq2 = Vector2::new(-h_q2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]), h_q2 * qd[0] * qd[0]);
         let dm_dq2 = Matrix2::new(-2.0 * m2 * l1 * c2 * s2, -m2 * l1 * c2 * s2, -m2 * l1 * c2 * s2, 0.0);
@@ -147,6 +158,7 @@ impl TwoLinkArm {
     }
 
     /// Semi-implicit Euler step of the mechanics under a joint torque.
+    #[inline]
     pub fn step_with_torque(&self, x: &Vector4<f64>, tau: &Vector2<f64>, dt: f64) -> Vector4<f64> {
         let (q, v) = positions_velocities(x);
         let a = self.forward_dynamics(&q, &v, tau);
@@ -201,21 +213,44 @@ mod kinematics_tests {
     }
 }
 
+/// Sines and cosines of `q1`, `q2` and `q1 + q2`: two `sin_cos` calls, the sum's by the
+/// addition formulas (the trigonometry was a fifth of an iLQR iteration on this model).
+struct Trig {
+    s1: f64,
+    c1: f64,
+    s2: f64,
+    c2: f64,
+    s12: f64,
+    c12: f64,
+}
+
+impl Trig {
+    #[inline]
+    fn new(q: &Vector2<f64>) -> Self {
+        let ((s1, c1), (s2, c2)) = (q[0].sin_cos(), q[1].sin_cos());
+        Self { s1, c1, s2, c2, s12: s1 * c2 + c1 * s2, c12: c1 * c2 - s1 * s2 }
+    }
+}
+
 /// Solve `M x = b` for a 2x2 symmetric positive definite `M` (closed form, no allocation).
+#[inline]
 pub(crate) fn solve_spd2(m: &Matrix2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
     inverse_spd2(m) * b
 }
 
+#[inline]
 pub(crate) fn inverse_spd2(m: &Matrix2<f64>) -> Matrix2<f64> {
     let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
     Matrix2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]) / det
 }
 
 impl Dynamics<4, 2> for TwoLinkArm {
+    #[inline]
     fn step(&self, x: &SVector<f64, 4>, u: &SVector<f64, 2>, dt: f64) -> SVector<f64, 4> {
         self.step_with_torque(x, u, dt)
     }
 
+    #[inline(always)]
     fn linearize(&self, x: &SVector<f64, 4>, u: &SVector<f64, 2>, dt: f64) -> Linearization<4, 2> {
         let (q, v) = positions_velocities(x);
         let d = self.forward_dynamics_derivatives(&q, &v, u);
