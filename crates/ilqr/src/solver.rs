@@ -345,7 +345,7 @@ where
     /// does not reassociate), so the results are bit for bit the baseline build's.
     fn optimize(&mut self) -> Status {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if std::is_x86_feature_detected!("avx2") && !baseline_only() {
             // SAFETY: `optimize_avx2` needs AVX2 only, which the running CPU has (checked).
             return unsafe { self.optimize_avx2() };
         }
@@ -567,5 +567,93 @@ where
         }
         sol.cost = sol.v[0];
         sol.noise_cost = noise.total_penalty(&sol.u, noise_g);
+    }
+}
+
+/// Whether this thread must skip the AVX2 build: tests pin it to compare the two builds;
+/// elsewhere the dispatch always takes the fastest build the CPU runs.
+#[cfg(not(test))]
+#[inline(always)]
+fn baseline_only() -> bool {
+    false
+}
+#[cfg(test)]
+use tests::baseline_only;
+
+#[cfg(test)]
+mod tests {
+    use std::cell::Cell;
+
+    use nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector4};
+
+    use super::*;
+    use crate::models::arm_pam::PREVIOUS_COMMAND;
+    use crate::{ArmPam, CostWeights, PamParams, QuadraticCost, TwoLinkArm, TwoLinkArmParams};
+
+    thread_local! {
+        static BASELINE_ONLY: Cell<bool> = const { Cell::new(false) };
+    }
+
+    /// Set per test thread: solves on this thread skip the AVX2 build.
+    pub fn baseline_only() -> bool {
+        BASELINE_ONLY.with(Cell::get)
+    }
+
+    /// Every solve twice, once per build: the two must agree bit for bit (the AVX2 build is
+    /// the same IEEE arithmetic in the same order; a fused multiply-add would break this).
+    fn both_builds<M: Dynamics<NX, NU>, C: Cost<NX, NU>, const NX: usize, const NU: usize>(
+        s: &mut Ilqr<M, C, NX, NU>,
+        x0: &SVector<f64, NX>,
+        u_init: &[SVector<f64, NU>],
+        x_init: Option<&[SVector<f64, NX>]>,
+    ) -> Status {
+        let mut out = Vec::new();
+        for baseline in [false, true] {
+            BASELINE_ONLY.with(|b| b.set(baseline));
+            let sol = s.solve_from(x0, Some(u_init), x_init).unwrap();
+            out.push((format!("{sol:?}"), sol.status, sol.iterations));
+        }
+        BASELINE_ONLY.with(|b| b.set(false));
+        assert!(out[0].2 > 3, "too short a solve to compare: {} iterations", out[0].2);
+        assert_eq!(out[0].0, out[1].0);
+        out[0].1
+    }
+
+    #[test]
+    fn the_avx2_build_gives_the_baseline_bits() {
+        let params = TwoLinkArmParams {
+            masses: [2.96, 2.74],
+            lengths: [0.3162, 0.34],
+            coms: [0.142, 0.196],
+            inertias: [0.0304, 0.0418],
+            gravity: 9.81,
+            damping: [0.1, 0.1],
+        };
+        let arm = TwoLinkArm::new(params).unwrap();
+        let mut w = CostWeights::<4, 2>::default();
+        w.r = Matrix2::identity() * 0.1;
+        w.qf = SMatrix::from_diagonal(&Vector4::new(2e4, 2e4, 2e3, 2e3));
+        w.x_target = Vector4::new(1.2, 1.0, 3.0, 2.0);
+        w.x_max[1] = 1.1; // a joint-range term
+        let cost = QuadraticCost::new(w, None).unwrap();
+        let bounds = ControlBounds::new(Vector2::new(-20.0, -4.0), Vector2::new(20.0, 4.0)).unwrap();
+        let (n, x0) = (100, Vector4::new(0.0, 0.1, 0.0, 0.0));
+        let mut s = Ilqr::new(arm, cost, n, 5e-3, bounds, Settings::with_tolerance(300, 1e-12)).unwrap();
+        let u0 = vec![Vector2::zeros(); n];
+        // Single shooting with the box-QP, then multiple shooting from the held state.
+        assert_eq!(both_builds(&mut s, &x0, &u0, None), Status::Converged);
+        assert_eq!(both_builds(&mut s, &x0, &u0, Some(&vec![x0; n + 1])), Status::Converged);
+
+        // The PAM plant: pressure bounds, command-rate cost, 8 states.
+        let plant = ArmPam::new(arm, [PamParams::default(); 2]).unwrap();
+        let mut w = CostWeights::<8, 2>::default();
+        w.r = Matrix2::identity() * 2.0;
+        w.rd = Matrix2::identity() * 2.0;
+        w.qf = SMatrix::from_diagonal(&SVector::<f64, 8>::from([2e4, 2e4, 2e3, 2e3, 0.0, 0.0, 0.0, 0.0]));
+        w.x_target = SVector::<f64, 8>::from([0.35, 1.13, 5.9, 6.3, 0.0, 0.0, 0.0, 0.0]);
+        let cost = QuadraticCost::new(w, Some(PREVIOUS_COMMAND)).unwrap();
+        let x0 = SVector::<f64, 8>::from([-0.5, 0.35, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut s = Ilqr::new(plant, cost, 200, 1e-3, plant.control_limits(), Settings::with_tolerance(100, 1e-10)).unwrap();
+        both_builds(&mut s, &x0, &vec![Vector2::repeat(0.1); 200], None);
     }
 }
