@@ -587,8 +587,7 @@ mod tests {
     use nalgebra::{Matrix2, SMatrix, SVector, Vector2, Vector4};
 
     use super::*;
-    use crate::models::arm_pam::PREVIOUS_COMMAND;
-    use crate::{ArmPam, CostWeights, PamParams, QuadraticCost, TwoLinkArm, TwoLinkArmParams};
+    use crate::{testing, CostWeights, QuadraticCost};
 
     thread_local! {
         static BASELINE_ONLY: Cell<bool> = const { Cell::new(false) };
@@ -621,15 +620,7 @@ mod tests {
 
     #[test]
     fn the_avx2_build_gives_the_baseline_bits() {
-        let params = TwoLinkArmParams {
-            masses: [2.96, 2.74],
-            lengths: [0.3162, 0.34],
-            coms: [0.142, 0.196],
-            inertias: [0.0304, 0.0418],
-            gravity: 9.81,
-            damping: [0.1, 0.1],
-        };
-        let arm = TwoLinkArm::new(params).unwrap();
+        let arm = testing::default_subject_arm();
         let mut w = CostWeights::<4, 2>::default();
         w.r = Matrix2::identity() * 0.1;
         w.qf = SMatrix::from_diagonal(&Vector4::new(2e4, 2e4, 2e3, 2e3));
@@ -644,16 +635,9 @@ mod tests {
         assert_eq!(both_builds(&mut s, &x0, &u0, None), Status::Converged);
         assert_eq!(both_builds(&mut s, &x0, &u0, Some(&vec![x0; n + 1])), Status::Converged);
 
-        // The PAM plant: pressure bounds, command-rate cost, 8 states.
-        let plant = ArmPam::new(arm, [PamParams::default(); 2]).unwrap();
-        let mut w = CostWeights::<8, 2>::default();
-        w.r = Matrix2::identity() * 2.0;
-        w.rd = Matrix2::identity() * 2.0;
-        w.qf = SMatrix::from_diagonal(&SVector::<f64, 8>::from([2e4, 2e4, 2e3, 2e3, 0.0, 0.0, 0.0, 0.0]));
-        w.x_target = SVector::<f64, 8>::from([0.35, 1.13, 5.9, 6.3, 0.0, 0.0, 0.0, 0.0]);
-        let cost = QuadraticCost::new(w, Some(PREVIOUS_COMMAND)).unwrap();
-        let x0 = SVector::<f64, 8>::from([-0.5, 0.35, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        // The PAM plant: pressure bounds, command-rate cost, joint-range terms, 8 states.
+        let (plant, cost, x0) = testing::throw_problem(testing::RELEASE_TARGETS[1].1);
         let mut s = Ilqr::new(plant, cost, 200, 1e-3, plant.control_limits(), Settings::with_tolerance(100, 1e-10)).unwrap();
-        both_builds(&mut s, &x0, &vec![Vector2::repeat(0.1); 200], None);
+        both_builds(&mut s, &x0, &testing::throw_warm_start(200), None);
     }
 }
