@@ -145,7 +145,14 @@ HELD_CASES = {
     # The elbow saturates at the end of the reach (BoxFDDP against the box-QP).
     "basin_reach_torque_limited_dt1e-2": lambda: peers.basin_reach(u_min=(-20.0, -15.0), u_max=(20.0, 15.0)),
     "li_todorov_arm_dt1e-2": lambda: peers.li_todorov_reach(),
+    # Their arm with the elbow limited to 2.5 N m: it saturates at the start of the reach.
+    "li_todorov_arm_torque_limited_dt1e-2": lambda: peers.li_todorov_reach(u_min=(-10.0, -2.5), u_max=(10.0, 2.5)),
 }
+# crocoddyl stops on an absolute test (the squared gradient against th_stop). Li & Todorov's
+# cost is ~1e-4 of the others, its gradients as much smaller: at 1e-16 BoxFDDP stops on the
+# torque-limited case 4e-9 above the optimum, a shoulder torque 8.5e-4 N m away; at 1e-24 it
+# reaches it (1.6e-11, 1.6e-5 N m).
+HELD_CROC_TH_STOP = {"li_todorov_arm_dt1e-2": 1e-24, "li_todorov_arm_torque_limited_dt1e-2": 1e-24}
 
 
 @pytest.mark.parametrize("case", list(HELD_CASES), ids=list(HELD_CASES))
@@ -156,7 +163,8 @@ def test_held_state_start_reaches_crocoddyls_optimum_from_its_default_start(case
     local minimum at least 50 % costlier, so agreeing with FDDP there takes the gaps."""
     p = HELD_CASES[case]()
     ours = peers.solve_goalassist(p, tol=GA_TOL, max_iter=500, held=True)
-    peer = peers.solve_crocoddyl(p, th_stop=CROC_TH_STOP, max_iter=1000, reg_min=CROC_REG_MIN, held=True)
+    th_stop = HELD_CROC_TH_STOP.get(case, CROC_TH_STOP)
+    peer = peers.solve_crocoddyl(p, th_stop=th_stop, max_iter=1000, reg_min=CROC_REG_MIN, held=True)
     cold = peers.solve_goalassist(p, tol=GA_TOL, max_iter=500)
     cost_rel = abs(ours.cost - peer.cost) / peer.cost
     du = float(np.max(np.abs(ours.u - peer.u)))

@@ -95,17 +95,21 @@ def basin_reach(dt: float = 1e-2, duration: float = 0.5, u_min=None, u_max=None)
     return ReachProblem(**{**p.__dict__, "x0": np.array([1.1, -0.2, 0.0, 0.0]), "x_target": np.array([1.5, 2.0, -0.8, 0.4])})
 
 
-def li_todorov_reach(dt: float = 1e-2, duration: float = 0.5) -> ReachProblem:
+def li_todorov_reach(dt: float = 1e-2, duration: float = 0.5, u_min=None, u_max=None) -> ReachProblem:
     """A reach of Li & Todorov's (2004) own arm: links 0.30 and 0.33 m, masses 1.4 and 1.0 kg,
     COMs 0.11 and 0.16 m, inertias 0.025 and 0.045 kg m^2, in the horizontal plane (no
     gravity; their joint friction is left out), energy ``R = 2e-4`` plus a terminal state cost
     ``Qf = 2 diag(1, 1, 0.01, 0.01)``, from ``q = (0.3, 1.2)`` to ``q = (1.0, 1.6)`` at rest.
     Without gravity the arm held at rest is the rollout of zero torque: both starts coincide.
+    Unbounded, the optimum's elbow torque starts at 3.3 N m and falls below 2.6 N m by the
+    fifth knot; the shoulder's stays within 4.4 N m.
     """
     arm = ga.TwoLinkArm(masses=(1.4, 1.0), lengths=(0.30, 0.33), coms=(0.11, 0.16), inertias=(0.025, 0.045), gravity=0.0, damping=(0.0, 0.0))
     return ReachProblem(
         arm=arm, x0=np.array([0.3, 1.2, 0.0, 0.0]), x_target=np.array([1.0, 1.6, 0.0, 0.0]), R=np.array([2e-4, 2e-4]),
         Q=np.zeros(4), Qf=2.0 * np.array([1.0, 1.0, 0.01, 0.01]), horizon=int(round(duration / dt)), dt=dt,
+        u_min=None if u_min is None else np.asarray(u_min, dtype=float),
+        u_max=None if u_max is None else np.asarray(u_max, dtype=float),
     )
 
 
