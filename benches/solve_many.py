@@ -6,8 +6,19 @@
    torque-driven reaches) against the sequential loop of ``ga.solve``: wall times, speed-up
    and a check that the results are bit-identical.
 2. Receding horizon: a 0.5 s torque-driven reach (N = 50, dt = 10 ms) re-planned every 10 ms
-   from the state the plant reached, with ``Solver.solve(x, warm=True, shift=1)``: per-replan
-   time (median, max) and iterations.
+   from the state the plant reached (the plant is the model plus Gaussian state noise of
+   standard deviation ``sd`` per step), three ways, each from the previous plan shifted by one
+   knot: ``warm`` is ``Solver.solve(x, warm=True, shift=1)`` (the controls shifted, single
+   shooting from their rollout); ``x_init`` also passes the shifted state trajectory
+   (``solve(x, u_init=u, x_init=x_plan)``, its last knot the model's step; multiple shooting:
+   the measured state opens a gap at knot 0 that the first full step closes); ``u_init`` is
+   ``warm`` through the arguments. Prints per-replan time (median, p99) and outer iterations
+   (median, max) over 200 re-plans per row.
+   Measured (load 1.6, after the AVX2 build): the three take the same 3 iterations at the
+   median and 0.07-0.09 ms; with large disturbances (sd = 0.05) ``x_init`` caps the worst
+   re-plan at 4 iterations against 7, at a few microseconds more per call (the gap bookkeeping
+   and the extra array). ``warm=True`` therefore stays the controls-only shift; pass ``x_init``
+   when the plant can be pushed far from the plan.
 No asserts: timings depend on the machine's load.
 """
 
@@ -58,21 +69,36 @@ def main() -> None:
 
     arm, dt, n = ga.Subject().arm(), 0.01, 50
     cost = ga.Cost(R=1e-2, Qf=np.array([1e3, 1e3, 10.0, 10.0]), x_target=np.array([1.2, 1.4, 0.0, 0.0]))
+    print(f"receding horizon N={n} dt={dt:g}, 200 re-plans per row, each from the previous plan shifted by one knot:")
+    for sd in (1e-3, 5e-2):
+        for start in ("warm", "x_init", "u_init"):
+            receding_horizon(arm, cost, n, dt, sd, start)
+
+
+def receding_horizon(arm, cost, n: int, dt: float, sd: float, start: str, replans: int = 200) -> None:
+    """Re-plan every `dt` from the plant's state (the model plus state noise `sd`), started
+    from the previous plan shifted by one knot as `start` says (see the module docstring)."""
     solver = ga.Solver(arm, cost, n, dt)
     x = np.array([0.3, 0.6, 0.0, 0.0])
     sol = solver.solve(x)
     times, iters, converged = [], [], True
     rng = np.random.default_rng(0)
-    for _ in range(50):
-        x = arm.step(x, sol.u[0], dt) + rng.normal(0.0, 1e-3, 4)  # a perturbed plant
+    for _ in range(replans):
+        x = arm.step(x, sol.u[0], dt) + rng.normal(0.0, sd, 4)
+        u = np.vstack([sol.u[1:], sol.u[-1:]])
+        x_plan = np.vstack([sol.x[1:], arm.step(sol.x[-1], sol.u[-1], dt)[None]])
         t0 = time.perf_counter()
-        sol = solver.solve(x, warm=True, shift=1)
+        if start == "warm":
+            sol = solver.solve(x, warm=True, shift=1)
+        elif start == "x_init":
+            sol = solver.solve(x, u_init=u, x_init=x_plan)
+        else:
+            sol = solver.solve(x, u_init=u)
         times.append(time.perf_counter() - t0)
-        iters.append(sol.iterations)
+        iters.append(len(sol.trace["cost"]))
         converged &= sol.converged
-    print(f"receding horizon N={n} dt={dt:g}: 50 re-plans, per re-plan median {1e3 * statistics.median(times):.3f} ms, max {1e3 * max(times):.3f} ms, "
-          f"iterations median {statistics.median(iters)}, max {max(iters)}; all converged: {converged}")
-
+    print(f"  sd={sd:g} {start:7s} per re-plan median {1e3 * statistics.median(times):.3f} ms, p99 {1e3 * np.percentile(times, 99):.3f} ms; "
+          f"iterations median {statistics.median(iters):g}, max {max(iters)}; all converged: {converged}")
 
 if __name__ == "__main__":
     main()

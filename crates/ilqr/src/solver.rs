@@ -278,6 +278,13 @@ where
     /// `shift` knots (`u[t] <- u[t + shift]`, the last control repeated): `shift = 0` re-plans
     /// the same window, `shift = 1` is the receding-horizon step after one `dt`. Allocates
     /// nothing. Before any solve the stored controls are zeros.
+    ///
+    /// Only the controls are shifted: the start is their rollout from the measured `x0`. A
+    /// multiple-shooting start from the shifted states as well ([`Ilqr::solve_from`] with
+    /// `x_init`, a gap at knot 0) was measured in `benches/solve_many.py`: the same 3
+    /// iterations at the median on a re-planned reach, fewer in the worst case only under
+    /// large disturbances (4 against 7), a little more work per call (the gaps' bookkeeping).
+    /// Callers who expect large pushes can pass the shifted plan to `solve_from` themselves.
     pub fn solve_warm(&mut self, x0: &SVector<f64, NX>, shift: usize) -> Result<&Solution<NX, NU>, Error> {
         if !x0.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFinite { name: "x0" });
