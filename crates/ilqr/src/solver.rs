@@ -2,7 +2,10 @@
 //! regularisation schedule (Li & Todorov 2004; Tassa et al. 2012, 2014).
 //!
 //! [`Ilqr::new`] validates once and allocates every per-knot buffer; an iteration of
-//! [`Ilqr::solve`] allocates nothing.
+//! [`Ilqr::solve`] allocates nothing. The full-step trial of each line search evaluates the
+//! model's linearisation and the cost's expansion along its trajectory (rather than the
+//! plain step and cost): when it is accepted, as most steps are, the next backward pass
+//! needs no separate linearisation, so the model runs once per knot and iteration.
 //!
 //! # Starts
 //!
