@@ -4,7 +4,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use goalassist_benches::{throw_problem, throw_warm_start, RELEASE_TARGETS};
 use ilqr::backward_pass::backward_pass;
-use ilqr::forward_pass::{forward_pass, rollout};
+use ilqr::forward_pass::{forward_pass, rollout, Expansions};
 use ilqr::{Cost, Dynamics, Ilqr, MotorNoise, Settings};
 use std::hint::black_box;
 
@@ -35,23 +35,19 @@ fn bench(c: &mut Criterion) {
         })
     });
     c.bench_function("armpam_backward_pass_n400", |b| {
-        b.iter(|| black_box(backward_pass(&lin, &exp, &term, &us, &bounds, 0.0, &mut gains, &mut value, &no_noise, &mut noise_g)))
+        b.iter(|| black_box(backward_pass(&lin, &exp, &term, &us, &bounds, 0.0, &mut gains, &mut value, &no_noise, &mut noise_g, None)))
     });
     c.bench_function("armpam_forward_pass_n400", |b| {
-        b.iter(|| black_box(forward_pass(&plant, &cost, DT, &bounds, &xs, &us, &gains, 1.0, &mut x_new, &mut u_new)))
+        b.iter(|| black_box(forward_pass(&plant, &cost, DT, &bounds, &xs[0], None, &xs, &us, &gains, 1.0, &mut x_new, &mut u_new, None)))
     });
-    // One iteration as the solver runs it: linearize every knot into the preallocated buffers,
-    // one backward pass, one full-step forward pass.
-    let (mut lin_buf, mut exp_buf) = (lin.clone(), exp.clone());
+    // One iteration as the solver runs it: one backward pass along the expansions, one
+    // full-step forward pass that writes the expansions along its trajectory.
+    let ex = Expansions { lin: lin.clone(), exp: exp.clone(), terminal: term };
+    let mut trial = ex.clone();
     c.bench_function("armpam_iteration_n400", |b| {
         b.iter(|| {
-            for t in 0..N {
-                lin_buf[t] = plant.linearize(&xs[t], &us[t], DT);
-                exp_buf[t] = cost.running_expansion(&xs[t], &us[t], DT);
-            }
-            let term = cost.terminal_expansion(&xs[N]);
-            let dv = backward_pass(&lin_buf, &exp_buf, &term, &us, &bounds, 0.0, &mut gains, &mut value, &no_noise, &mut noise_g);
-            black_box((dv, forward_pass(&plant, &cost, DT, &bounds, &xs, &us, &gains, 1.0, &mut x_new, &mut u_new)))
+            let dv = backward_pass(&ex.lin, &ex.exp, &ex.terminal, &us, &bounds, 0.0, &mut gains, &mut value, &no_noise, &mut noise_g, None);
+            black_box((dv, forward_pass(&plant, &cost, DT, &bounds, &xs[0], None, &xs, &us, &gains, 1.0, &mut x_new, &mut u_new, Some(&mut trial))))
         })
     });
     c.bench_function("armpam_solve_throw_2m", |b| {
@@ -62,7 +58,7 @@ fn bench(c: &mut Criterion) {
         )
     });
     let mut xr = xs.clone();
-    c.bench_function("armpam_rollout_n400", |b| b.iter(|| black_box(rollout(&plant, &cost, DT, &us, &mut xr))));
+    c.bench_function("armpam_rollout_n400", |b| b.iter(|| black_box(rollout(&plant, &cost, DT, &us, &mut xr, None))));
 }
 
 criterion_group!(benches, bench);
