@@ -362,9 +362,12 @@ where
         self.optimize_here()
     }
 
+    /// # Safety
+    /// The CPU must support AVX2. (An `unsafe fn`: safe `#[target_feature]` functions need
+    /// Rust 1.86, the crate supports 1.80.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn optimize_avx2(&mut self) -> Status {
+    unsafe fn optimize_avx2(&mut self) -> Status {
         self.optimize_here()
     }
 
