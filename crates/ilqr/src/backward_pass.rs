@@ -89,7 +89,9 @@ pub fn backward_pass<const NX: usize, const NU: usize>(
         let fu_t = f.f_u.transpose();
         let q_x = e.l_x + f.f_x.tr_mul(&vx);
         let mut q_u = e.l_u + fu_t * vx;
-        let q_xx = e.l_xx + f.f_x.tr_mul(&vxx) * f.f_x;
+        // f_x' V'_xx f_x as (V'_xx f_x)' f_x with V'_xx symmetric: two `tr_mul`s, which
+        // inline (the NX x NX `*` stayed a call, compiled without the AVX2 build's vectors).
+        let q_xx = e.l_xx + vxx.tr_mul(&f.f_x).tr_mul(&f.f_x);
         let fu_vxx = fu_t * vxx;
         let fu_vxx_fu = fu_vxx * f.f_u;
         let mut q_uu = e.l_uu + fu_vxx_fu;

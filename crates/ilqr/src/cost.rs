@@ -190,8 +190,9 @@ impl<const NX: usize, const NU: usize> QuadraticCost<NX, NU> {
         &self.w
     }
 
-    /// The expansion, written in place into `e` (it is large: no temporary to copy).
-    #[inline]
+    /// The expansion, written in place into `e` (it is large: no temporary to copy). Always
+    /// inlined, so that it compiles into the solver's AVX2 build.
+    #[inline(always)]
     fn expand_into(&self, x: &SVector<f64, NX>, u: &SVector<f64, NU>, dt: f64, e: &mut CostExpansion<NX, NU>) {
         let w = &self.w;
         let du = u - w.u_ref;
