@@ -14,11 +14,13 @@
    the measured state opens a gap at knot 0 that the first full step closes); ``u_init`` is
    ``warm`` through the arguments. Prints per-replan time (median, p99) and outer iterations
    (median, max) over 200 re-plans per row.
-   Measured (load 1.6, after the AVX2 build): the three take the same 3 iterations at the
-   median and 0.07-0.09 ms; with large disturbances (sd = 0.05) ``x_init`` caps the worst
-   re-plan at 4 iterations against 7, at a few microseconds more per call (the gap bookkeeping
-   and the extra array). ``warm=True`` therefore stays the controls-only shift; pass ``x_init``
-   when the plant can be pushed far from the plan.
+   Measured (load 0.8): the three take the same 3 iterations at the median; per re-plan
+   ``warm`` 0.068 ms (p99 0.20 ms), ``x_init`` 0.072 ms (p99 0.21 ms) at sd = 1e-3; at
+   sd = 0.05 ``warm`` 0.067 ms (p99 0.22 ms, worst 7 iterations), ``x_init`` 0.071 ms (p99
+   0.20 ms, worst 4 iterations). The state shift costs a few microseconds per call (the gaps'
+   bookkeeping, the extra array) and only pays under large disturbances, so ``warm=True``
+   stays the controls-only shift; pass ``x_init`` when the plant can be pushed far from the
+   plan.
 No asserts: timings depend on the machine's load.
 """
 
