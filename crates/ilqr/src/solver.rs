@@ -585,12 +585,12 @@ where
 
 /// Whether this thread must skip the AVX2 build: tests pin it to compare the two builds;
 /// elsewhere the dispatch always takes the fastest build the CPU runs.
-#[cfg(not(test))]
+#[cfg(all(not(test), target_arch = "x86_64"))]
 #[inline(always)]
 fn baseline_only() -> bool {
     false
 }
-#[cfg(test)]
+#[cfg(all(test, target_arch = "x86_64"))]
 use tests::baseline_only;
 
 #[cfg(test)]
@@ -606,7 +606,8 @@ mod tests {
         static BASELINE_ONLY: Cell<bool> = const { Cell::new(false) };
     }
 
-    /// Set per test thread: solves on this thread skip the AVX2 build.
+    /// Set per test thread: solves on this thread skip the AVX2 build (only x86-64 has one).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub fn baseline_only() -> bool {
         BASELINE_ONLY.with(Cell::get)
     }
