@@ -47,7 +47,8 @@ def main():
     n = names()
     stats_path, rec_path = os.path.join(tmp, "stats.json"), os.path.join(tmp, "bench.h5")
     cmd = [sys.executable, "-m", "goalassist.cli"]
-    sw = subprocess.Popen([*cmd, "stream-wearer", *rt, "--distances", "1", "2", "3", "--throws", str(args.throws), "--stats", stats_path, *n], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sw_log = open(os.path.join(tmp, "stand-in.log"), "w")
+    sw = subprocess.Popen([*cmd, "stream-wearer", *rt, "--distances", "1", "2", "3", "--throws", str(args.throws), "--stats", stats_path, *n], env=env, stdout=sw_log, stderr=subprocess.STDOUT)
     start = time.perf_counter()
     run = subprocess.run([*cmd, "run", *rt, "--bank", bank, "--estimator", est, "--record", rec_path, "--timeout-ms", str(args.timeout_ms), *n], env=env, capture_output=True, text=True)
     sw.wait(60)
@@ -55,6 +56,10 @@ def main():
     out = run.stdout
     cpu = re.search(r"loop CPU (\d+)%", out)
     faults = [l for l in out.splitlines() if "FAULT" in l]
+    if not os.path.exists(stats_path):
+        sw_log.close()
+        print(f"the stand-in wrote no statistics (exit code {sw.returncode}); it said:\n{open(sw_log.name).read()[-3000:]}\nthe loop said:\n{out[-1500:]}")
+        return
     stats = json.load(open(stats_path))
     rec = load_recording(rec_path)
     c = rec.commands

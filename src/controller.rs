@@ -73,6 +73,22 @@ impl PyAssistController {
         })
     }
 
+    /// Fill in the EMG envelopes (8, fraction of MVC) of the tick `ticks_ago` ticks before
+    /// the newest (0 = the newest), for EMG that arrived after its robot sample: a tick's
+    /// command never depends on its own EMG, so the live loop ticks on and fills it in before
+    /// the onset averages it. Returns False if that tick is no longer in the feature history
+    /// (or is from before a `reset`); a `ValueError` if the onset already averaged it.
+    /// Non-finite envelopes latch a fault, as in `tick`.
+    fn revise_emg(&mut self, ticks_ago: &Bound<'_, PyAny>, emg: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let ticks_ago = crate::errors::count_arg(ticks_ago, "ticks_ago", usize::MAX / 2)?;
+        let emg = raw_vector(emg, "emg")?;
+        match with_controller!(&mut self.inner, c => c.revise_emg(ticks_ago, &emg)) {
+            Ok(()) => Ok(true),
+            Err(lbc::LateEmg::NotInHistory) => Ok(false),
+            Err(lbc::LateEmg::AlreadyUsed) => value_error(format!("ticks_ago = {ticks_ago}: the onset's goal estimate has already averaged that tick's EMG")),
+        }
+    }
+
     /// Back to waiting for an onset; clears a fault.
     fn reset(&mut self) {
         with_controller!(&mut self.inner, c => c.reset())

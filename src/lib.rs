@@ -4,6 +4,7 @@
 mod blend;
 mod dispatch;
 mod controller;
+mod envelope;
 mod convert;
 mod errors;
 mod models;
@@ -19,6 +20,8 @@ mod _core {
     use crate::blend::{bank_metadata, PyBankFile, PyBlendedPolicy, PyWeightMap};
     #[pymodule_export]
     use crate::controller::{motion_onset, PyAssistController};
+    #[pymodule_export]
+    use crate::envelope::PyEmgEnvelope;
     #[pymodule_export]
     use crate::errors::PolicyFileError;
     #[pymodule_export]

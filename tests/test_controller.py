@@ -58,6 +58,30 @@ def test_window_straddling_the_start_of_recording_uses_what_exists(bank, wmap):
     assert c.goal_estimate == pytest.approx(0.8)
 
 
+def test_late_emg_filled_in_gives_the_same_estimate(bank, wmap):
+    """`revise_emg` writes a tick's EMG in after the tick (the live loop's late EMG): ticking
+    with a placeholder and filling in 3 ticks later gives the estimate of the true EMG."""
+    coef = np.r_[np.linspace(1.0, 2.0, 8), np.zeros(4)]
+    on_time, late = make(bank, wmap, coef=coef, intercept=0.5), make(bank, wmap, coef=coef, intercept=0.5)
+    emg = lambda i: 0.02 + 1e-3 * i * np.linspace(1.0, 1.5, 8)  # noqa: E731
+    for i in range(200):
+        qd = [0.3, 0.0] if i == 199 else REST["qd"]
+        on_time.tick(i * 1e-3, emg(i), REST["q"], qd, REST["pressure"])
+        late.tick(i * 1e-3, np.full(8, 9.0), REST["q"], qd, REST["pressure"])
+        if i >= 3 and i < 199:
+            assert late.revise_emg(3, emg(i - 3)) is True
+    assert late.phase == on_time.phase == "assisting"
+    assert late.goal_estimate == on_time.goal_estimate
+    # The onset averaged ticks 90..119: too late to change them; older than the history: gone.
+    with pytest.raises(ValueError, match="ticks_ago = 100: the onset's goal estimate has already averaged"):
+        late.revise_emg(100, emg(99))
+    assert late.revise_emg(150, emg(49)) is False
+    with pytest.raises(ValueError, match="emg must have shape"):
+        late.revise_emg(0, np.zeros(7))
+    with pytest.raises(ValueError, match="ticks_ago must be >= 0"):
+        late.revise_emg(-1, emg(0))
+
+
 def test_non_finite_input_latches_a_fault_until_reset(bank, wmap):
     c = make(bank, wmap)
     u = c.tick(0.0, REST["emg"], [np.nan, 0.35], REST["qd"], REST["pressure"])

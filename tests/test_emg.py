@@ -40,6 +40,40 @@ def test_random_chunks_equal_whole_signal(raw):
     np.testing.assert_allclose(chunked, envelope(raw), rtol=0, atol=1e-12 * np.abs(chunked).max())
 
 
+def test_same_samples_as_scipy_sosfilt(raw):
+    """The Rust recursion against scipy's ``sosfilt`` run on the same sections: the chain is
+    band-pass, ``abs``, low-pass, and both carry the state. Both apply the same operations in
+    the same order (bit-identical where neither fuses multiply-adds); the tolerance, 1e-13 of
+    the signal's scale, allows a platform that does."""
+    env = CausalEnvelope()
+    zi_band = np.zeros((env.sos_band.shape[0], 2, 8))
+    zi_low = np.zeros((env.sos_lowpass.shape[0], 2, 8))
+    out = []
+    for chunk in np.array_split(raw, 7):
+        band, zi_band = signal.sosfilt(env.sos_band, chunk, axis=0, zi=zi_band)
+        low, zi_low = signal.sosfilt(env.sos_lowpass, np.abs(band), axis=0, zi=zi_low)
+        out.append(low)
+        ours = env.process(chunk)
+        np.testing.assert_allclose(ours, low, rtol=0, atol=1e-13 * np.abs(low).max())
+        np.testing.assert_allclose(env.zi[0], zi_band, rtol=0, atol=1e-13 * np.abs(zi_band).max())
+        np.testing.assert_allclose(env.zi[1], zi_low, rtol=0, atol=1e-13 * np.abs(zi_low).max())
+    # A non-finite sample stays in its channel's state, as in sosfilt; the others are untouched.
+    bad = raw[:50].copy()
+    bad[10, 3] = np.nan
+    fresh = CausalEnvelope().process(bad)
+    assert np.isnan(fresh[10:, 3]).all() and np.isfinite(np.delete(fresh, 3, axis=1)).all()
+
+
+def test_pickled_envelope_carries_its_state(raw):
+    import pickle
+
+    env = CausalEnvelope()
+    env.process(raw[:1000])
+    copy = pickle.loads(pickle.dumps(env))
+    np.testing.assert_array_equal(copy.process(raw[1000:]), env.process(raw[1000:]))
+    np.testing.assert_array_equal(copy.zi[0], env.zi[0])
+
+
 def test_envelope_is_causal(raw):
     """Changing the future leaves the past untouched (a zero-phase filter would not)."""
     k = 1500

@@ -78,6 +78,35 @@ def test_two_processes_assist_record_and_match_the_offline_estimate(files, tmp_p
     np.testing.assert_allclose(re.predict(X), ga.GoalEstimator().fit(X, y).predict(X), atol=1e-12)
 
 
+def test_late_emg_is_filled_in_and_the_estimate_stays_exact(files, tmp_path):
+    """EMG held back 6 ms behind the robot state (as an amplifier that sends in blocks): the
+    loop ticks on without waiting for it and fills each tick's envelope in when it arrives,
+    so the online goal estimates still equal the offline estimator on the recording."""
+    bank, est_path = files
+    sw, run = session(str(tmp_path), bank, est_path, wearer_args=["--distances", "1", "3", "--throws", "1", "--emg-lag-ms", "6"], run_args=["--timeout-ms", "200"])
+    assert sw.wait() == 0, sw.text
+    assert run.wait() == 0, run.text
+    rec = load_recording(tmp_path / "rec.h5")
+    stats = json.load(open(tmp_path / "stats.json"))
+    assert rec.emg.shape[0] == stats["emg_sent"] and rec.robot.shape[0] == stats["robot_sent"]
+    # The EMG really was late, and the commands did not wait for it: at most pushes the
+    # newest EMG filtered was stamped more than 4 ms before the robot sample answered.
+    c = rec.commands
+    ans = c["robot_index"] >= 0
+    assert np.mean(c["emg_time"][ans] < c["robot_time"][ans] - 4e-3) > 0.9
+    est = ga.GoalEstimator.load(est_path)
+    trials = rec.trials()
+    online = rec.online_estimates()
+    assert len(trials) == 2 and all(np.isfinite(online))
+    for trial, o in zip(trials, online):
+        X, _ = ga.onset_features([trial], LATENCY_MS, WINDOW_MS)
+        assert abs(est.predict(X)[0] - o) < 1e-9, (est.predict(X)[0], o)
+
+
+def test_emg_lagging_beyond_the_feature_window_faults(files, tmp_path):
+    _fault_session(tmp_path, files, ["--emg-lag-ms", "150"], "EMG lags the robot state by 110 ticks")
+
+
 def _fault_session(tmp_path, files, wearer_args, needle):
     bank, est_path = files
     # The silence watchdog is tested on its own (below); here a long timeout keeps a load

@@ -1,12 +1,22 @@
-"""Surface-EMG envelopes, %MVC normalisation and motion onset (de Luca 2010, SENIAM).
+r"""Surface-EMG envelopes, %MVC normalisation and motion onset (de Luca 2010, SENIAM).
 
 The envelope chain is the one the online loop runs: a causal Butterworth band-pass
 (20-450 Hz), full-wave rectification and a causal Butterworth low-pass (~6 Hz), all as
-second-order sections filtered with ``sosfilt`` and carried state ``zi``. `CausalEnvelope`
-is the only filtering path; `envelope` runs it once on a fresh object, so processing a
-recording in chunks of any size gives the same samples as processing it whole. Zero-phase
-filtering (``filtfilt``) would look ahead and is never used: the goal estimator is trained
-on exactly what the online filter produces.
+second-order sections with carried state. The sections are designed by
+``scipy.signal.butter``; they run in the Rust core (``_core.EmgEnvelope``), which applies
+``scipy.signal.sosfilt``'s own recursion per section,
+
+.. math::
+
+    y = b_0 x + z_0, \qquad z_0 \leftarrow b_1 x - a_1 y + z_1, \qquad z_1 \leftarrow b_2 x - a_2 y,
+
+because the online loop filters two samples per millisecond and ``sosfilt``'s per-call
+set-up (about 30 us per call) would take a large share of the 1 ms tick; the tests hold
+the two to each other sample by sample. `CausalEnvelope` is the only filtering path;
+`envelope` runs it once on a fresh object, so processing a recording in chunks of any size
+gives the same samples as processing it whole. Zero-phase filtering (``filtfilt``) would
+look ahead and is never used: the goal estimator is trained on exactly what the online
+filter produces.
 """
 
 from __future__ import annotations
@@ -32,9 +42,10 @@ class CausalEnvelope:
     """Streaming EMG envelope: band-pass, full-wave rectification, low-pass.
 
     ``butter(band_order, band, btype="bandpass")`` and ``butter(lowpass_order, lowpass)``
-    as second-order sections, filtered with ``sosfilt``; the filter state is kept between
-    calls, so ``process(a); process(b)`` equals ``process(concatenate([a, b]))``. The state
-    starts at rest (zeros), as an amplifier switched on at the first sample.
+    as second-order sections, filtered by ``sosfilt``'s recursion in the Rust core; the
+    filter state is kept between calls, so ``process(a); process(b)`` equals
+    ``process(concatenate([a, b]))``. The state starts at rest (zeros), as an amplifier
+    switched on at the first sample. Pickling keeps the state.
 
     Parameters
     ----------
@@ -70,12 +81,28 @@ class CausalEnvelope:
         self.lowpass_order = v.positive_int(lowpass_order, "lowpass_order")
         self.sos_band = signal.butter(self.band_order, self.band, btype="bandpass", fs=self.fs, output="sos")
         self.sos_lowpass = signal.butter(self.lowpass_order, self.lowpass, btype="lowpass", fs=self.fs, output="sos")
-        self.reset()
+        self._filter = _core.EmgEnvelope(self.sos_band, self.sos_lowpass, self.n_channels)
 
     def reset(self) -> None:
         """Return the filters to rest."""
-        self._zi_band = np.zeros((self.sos_band.shape[0], 2, self.n_channels))
-        self._zi_lowpass = np.zeros((self.sos_lowpass.shape[0], 2, self.n_channels))
+        self._filter.reset()
+
+    @property
+    def zi(self) -> tuple[np.ndarray, np.ndarray]:
+        """Filter memory of the band-pass and the low-pass, each ``(n_sections, 2, n_channels)``
+        (``sosfilt``'s ``zi`` layout)."""
+        return self._filter.state
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_filter"] = self._filter.state
+        return state
+
+    def __setstate__(self, state):
+        zi = state.pop("_filter")
+        self.__dict__.update(state)
+        self._filter = _core.EmgEnvelope(self.sos_band, self.sos_lowpass, self.n_channels)
+        self._filter.state = zi
 
     def process(self, chunk) -> np.ndarray:
         """Filter the next raw samples.
@@ -93,11 +120,7 @@ class CausalEnvelope:
         x = v.float_array(chunk, "chunk")
         if x.ndim != 2 or x.shape[1] != self.n_channels:
             raise ValueError(f"chunk must have shape (n, {self.n_channels}), got {x.shape}")
-        if x.shape[0] == 0:
-            return np.zeros((0, self.n_channels))
-        band, self._zi_band = signal.sosfilt(self.sos_band, x, axis=0, zi=self._zi_band)
-        env, self._zi_lowpass = signal.sosfilt(self.sos_lowpass, np.abs(band), axis=0, zi=self._zi_lowpass)
-        return np.ascontiguousarray(env)
+        return self._filter.process(x)
 
 
 def envelope(emg, fs: float = EMG_RATE, **filter_options) -> np.ndarray:

@@ -53,6 +53,15 @@ impl Fault {
     }
 }
 
+/// Why [`AssistController::revise_emg`] could not fill in a tick's EMG.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LateEmg {
+    /// The tick is older than the feature history, or from before the last reset.
+    NotInHistory,
+    /// The onset's goal estimate has already averaged that tick's features.
+    AlreadyUsed,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     WaitingForOnset,
@@ -116,6 +125,10 @@ pub struct AssistController<const NX: usize = 8, const NU: usize = 2> {
     history: Vec<SVector<f64, N_FEATURES>>,
     head: usize,
     filled: usize,
+    /// Ticks pushed since the last reset.
+    ticks: usize,
+    /// Ticks (counted as `ticks`) whose features the onset averaged, oldest and newest.
+    onset_read: Option<(usize, usize)>,
     phase: Phase,
     goal_estimate: Option<f64>,
     weights: [f64; MAX_POLICIES],
@@ -164,6 +177,8 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             history: vec![SVector::zeros(); latency + window + 1],
             head: 0,
             filled: 0,
+            ticks: 0,
+            onset_read: None,
             phase: Phase::WaitingForOnset,
             goal_estimate: None,
             weights: [0.0; MAX_POLICIES],
@@ -178,6 +193,8 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
     pub fn reset(&mut self) {
         self.head = 0;
         self.filled = 0;
+        self.ticks = 0;
+        self.onset_read = None;
         self.phase = Phase::WaitingForOnset;
         self.goal_estimate = None;
         self.weights = [0.0; MAX_POLICIES];
@@ -227,6 +244,35 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
         self.history[self.head] = psi;
         self.head = (self.head + 1) % self.history.len();
         self.filled = (self.filled + 1).min(self.history.len());
+        self.ticks += 1;
+    }
+
+    /// Fill in the EMG envelopes of the tick `ticks_ago` ticks before the newest (0 = the
+    /// newest), for EMG that arrives after the robot sample it belongs to. A tick's command
+    /// never depends on its own EMG: the goal is estimated from features `latency` ticks old,
+    /// so a late sample can be written into the feature history until the onset has averaged
+    /// it (`Err(AlreadyUsed)` after). Non-finite envelopes latch a fault, as in a tick; a
+    /// faulted controller ignores the call.
+    pub fn revise_emg(&mut self, ticks_ago: usize, emg: &SVector<f64, N_EMG>) -> Result<(), LateEmg> {
+        if let Phase::Fault(_) = self.phase {
+            return Ok(());
+        }
+        if ticks_ago >= self.filled {
+            return Err(LateEmg::NotInHistory);
+        }
+        let tick = self.ticks - 1 - ticks_ago;
+        if let Some((oldest, newest)) = self.onset_read {
+            if (oldest..=newest).contains(&tick) {
+                return Err(LateEmg::AlreadyUsed);
+            }
+        }
+        if !emg.iter().all(|v| v.is_finite()) {
+            self.fault_with(Fault::NonFiniteInput);
+            return Ok(());
+        }
+        let len = self.history.len();
+        self.history[(self.head + len - 1 - ticks_ago) % len].fixed_rows_mut::<N_EMG>(0).copy_from(emg);
+        Ok(())
     }
 
     /// Sample `lag` ticks before the newest.
@@ -238,9 +284,10 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
     /// Average of the window ending `latency` ticks before the newest sample (the onset).
     /// A trial shorter than `latency + window` averages what exists; with no sample that old,
     /// the oldest sample stands in.
-    fn onset_features(&self) -> SVector<f64, N_FEATURES> {
+    fn onset_features(&mut self) -> SVector<f64, N_FEATURES> {
         let newest_lag = self.latency.min(self.filled - 1);
         let oldest_lag = (self.latency + self.window - 1).min(self.filled - 1);
+        self.onset_read = Some((self.ticks - 1 - oldest_lag, self.ticks - 1 - newest_lag));
         let mut sum = SVector::<f64, N_FEATURES>::zeros();
         for lag in newest_lag..=oldest_lag {
             sum += self.lagged(lag);

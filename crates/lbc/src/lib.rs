@@ -6,6 +6,7 @@ pub mod bank_io;
 pub mod blend;
 pub mod command;
 pub mod controller;
+pub mod envelope;
 pub mod error;
 pub mod limits;
 pub mod onset;
@@ -16,7 +17,7 @@ pub mod weights;
 
 pub use blend::{bank_model, blend_weights, check_bank_weights, BlendedPolicy, DEFAULT_TEMPERATURE, MAX_POLICIES};
 pub use command::Command;
-pub use controller::{AssistController, Fault, GoalModel, Measurement, Phase, N_EMG, N_FEATURES};
+pub use controller::{AssistController, Fault, GoalModel, LateEmg, Measurement, Phase, N_EMG, N_FEATURES};
 pub use error::Error;
 pub use policy::{PolicyArrays, PolicyTable};
 pub use weights::WeightMap;

@@ -145,7 +145,7 @@ def _stream_wearer(args) -> int:
             distances=tuple(args.distances), throws=args.throws, seed=args.seed, session=args.session,
             emg=specs["emg"], robot=specs["robot"], command=specs["command"], markers=specs["markers"],
             wait_timeout=args.wait_timeout, emg_channels=args.emg_channels, emg_rate=args.emg_rate,
-            fault=args.fault, fault_at=args.fault_at,
+            fault=args.fault, fault_at=args.fault_at, emg_lag_ms=args.emg_lag_ms,
         )
         streamer = WearerStreamer(cfg, log=lambda m: print(f"{pylsl.local_clock():10.3f} {m}", flush=True))
     except ValueError as e:
@@ -234,7 +234,7 @@ def add_commands(sub) -> None:
     run.add_argument("--estimator", required=True, help="goal estimator (goalassist train --out)")
     run.add_argument("--record", default=None, help="HDF5 file to record every sample, command and clock offset into (flushed every second)")
     run.add_argument("--timeout-ms", type=float, default=20.0, help="watchdog: longest silence of an inlet (default 20 ms)")
-    run.add_argument("--emg-wait-ms", type=float, default=2.0, help="longest wait for the EMG paired with a robot sample (default 2 ms)")
+    run.add_argument("--emg-wait-ms", type=float, default=2.0, help="at a possible onset whose feature window still misses EMG: the longest wait for it (default 2 ms)")
     run.add_argument("--resolve-timeout", type=float, default=30.0, help="seconds to wait for the streams (default 30)")
     run.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (default: run until stopped)")
     run.add_argument("--throws", type=int, default=0, help="stop after this many assisted throws (default: no limit)")
@@ -262,6 +262,7 @@ def add_commands(sub) -> None:
     sw.add_argument("--emg-rate", type=float, default=None, help=argparse.SUPPRESS)
     sw.add_argument("--fault", default=None, help="misbehave on purpose: nan, inf, huge, stall, backwards or silence")
     sw.add_argument("--fault-at", type=float, default=0.5, help="seconds into the session for --fault (default 0.5)")
+    sw.add_argument("--emg-lag-ms", type=float, default=0.0, help="publish each EMG sample this much later than its robot sample (stamps unchanged; default 0)")
     _realtime_options(sw)
     _stream_options(sw)
     sw.set_defaults(func=_stream_wearer)

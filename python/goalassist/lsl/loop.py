@@ -6,10 +6,21 @@ One tick per robot-state sample (the robot's 1 kHz servo clock is the control cl
 2. take every EMG sample that has arrived; filter, in order, those stamped at or before
    ``t`` through the causal envelope chain (`goalassist.emg.CausalEnvelope`: band-pass,
    rectification, low-pass) and divide the newest envelope by ``emg_max`` (%MVC as a
-   fraction). If the EMG stamped up to ``t`` has not arrived yet the loop waits for it, at
-   most ``emg_wait_ms``, then uses the newest it has (the recording logs which one);
+   fraction);
 3. ``u = AssistController.tick(t, envelope, q, qd, p)``, clamped to 0-0.8 MPa (non-finite
    entries become 0), and pushed to the command outlet.
+
+The loop never waits for EMG. The command of tick ``t`` does not depend on the envelope at
+``t``: before the onset the command is 0 MPa, at the onset the goal is estimated from
+features averaged over a window that ends ``latency_ms`` earlier, and after it the weights
+are fixed. So when the EMG stamped up to ``t`` has not arrived (EMG and robot state travel
+on separate connections, and amplifiers send in blocks), the loop ticks with the newest
+envelope it has and, once the EMG for ``t`` arrives, writes its envelope into the
+controller's feature history (`AssistController.revise_emg`), before any onset can average
+it. The one exception is a possible onset (shoulder velocity above the threshold) whose
+window would include a tick still missing its EMG (a trial shorter than the latency, or a
+zero latency): then the loop waits for that EMG, at most ``emg_wait_ms``. EMG lagging by
+more than the latency plus the window is a fault.
 
 Stamps from other machines are put on the loop's clock first: each inlet's offset
 (``StreamInlet.time_correction``, measured while connecting and then every
@@ -54,12 +65,13 @@ import gc
 import math
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..emg import CausalEnvelope
+from ..emg import ONSET_THRESHOLD, CausalEnvelope
 from . import streams as S
 
 #: The command range the outlet may carry (MPa).
@@ -144,6 +156,15 @@ class AssistLoop:
         self.rec = recorder
         self.log = log
         self.envelope = CausalEnvelope(S.EMG.rate, 8)
+        lim = self.cfg.limits
+        if not all(math.isfinite(v) for v in (lim.emg, lim.q, lim.qd, *lim.pressure)):
+            raise ValueError(f"limits must be finite, got {lim}")
+        # Each channel's plausible range, for the vectorised check of a chunk.
+        p_lo, p_hi = lim.pressure
+        self._bounds = {
+            "emg": (np.full(8, -lim.emg), np.full(8, lim.emg)),
+            "robot": (np.array([-lim.q, -lim.q, -lim.qd, -lim.qd, p_lo, p_lo]), np.array([lim.q, lim.q, lim.qd, lim.qd, p_hi, p_hi])),
+        }
         self._stop = threading.Event()
         self._rearm = threading.Event()
         self.fault: str | None = None
@@ -276,10 +297,10 @@ class AssistLoop:
         self._rearm.clear()
         was = self.fault
         self.fault = None
-        self.ctrl.reset()
+        self._reset_controller()
         self.envelope.reset()
         self._pending_n = 0
-        self._filtered_any = False
+        self._env = None
         now = pylsl.local_clock()
         self._arrival = {"emg": now, "robot": now}
         if getattr(self, "_lost", None):
@@ -311,7 +332,9 @@ class AssistLoop:
         self._pending_ts = np.zeros(8192)
         self._pending_arrival = np.zeros(8192)
         self._pending_n = 0
-        self._filtered_any = False
+        self._env = None
+        self._ticks = 0
+        self._late: deque = deque()
         self._last_ts = {"emg": -math.inf, "robot": -math.inf}
         self._started = {"emg": False, "robot": False}
         self._arrival = {"emg": math.nan, "robot": math.nan}
@@ -353,11 +376,10 @@ class AssistLoop:
                         self.rec.robot(self._rob_buf[: len(ts_list)], ts_list, now)
                     # Check the whole chunk first: a bad sample faults before any EMG that
                     # arrived with it is looked at, and before the samples ahead of it are used.
-                    for k in range(len(ts_list)):
-                        if self.fault is None:
-                            problem = self._check("robot", self._rob_buf[k], float(ts_list[k]))
-                            if problem:
-                                self._set_fault(problem)
+                    if self.fault is None:
+                        problem = self._check_chunk("robot", self._rob_buf[: len(ts_list)], ts_list)
+                        if problem:
+                            self._set_fault(problem)
                     for k in range(len(ts_list)):
                         self.n_robot += 1
                         self._tick(self._rob_buf[k], float(ts_list[k]), clock)
@@ -438,7 +460,7 @@ class AssistLoop:
             m = S.parse_marker(text)
             event = m.get("event")
             if event == "trial-start" and self.fault is None:
-                self.ctrl.reset()
+                self._reset_controller()
                 self.trial += 1
                 self._still = 0
                 goal = m.get("goal")
@@ -446,6 +468,21 @@ class AssistLoop:
                 self._show("waiting-for-onset", f" (trial {self.trial}" + (f", goal {goal:g} m)" if isinstance(goal, (int, float)) else ")"))
             elif event == "session-end" and self.cfg.stop_on_session_end:
                 self.request_stop("session-end marker")
+
+    def _check_chunk(self, role: str, data: np.ndarray, ts) -> str | None:
+        """The first problem in a chunk of samples (`_check`'s message), or None.
+
+        A chunk of good samples, by far the common case, is judged by one vectorised test;
+        only a chunk with a problem is walked sample by sample, for the first message."""
+        lo, hi = self._bounds[role]
+        if ts[0] > self._last_ts[role] and np.all((data >= lo) & (data <= hi)) and (len(ts) == 1 or np.all(np.diff(ts) > 0)):
+            self._last_ts[role] = float(ts[-1])
+            return None
+        for k in range(len(ts)):
+            problem = self._check(role, data[k], float(ts[k]))
+            if problem:
+                return problem
+        return None
 
     def _check(self, role: str, x: np.ndarray, ts: float) -> str | None:
         """A problem with one sample (`ts`: the sender's raw stamp, which must increase), or None."""
@@ -480,11 +517,10 @@ class AssistLoop:
         self.n_emg += n
         if self.rec is not None:
             self.rec.emg(self._emg_buf[:n], ts, now)
-        for k in range(n):
-            if self.fault is None:
-                problem = self._check("emg", self._emg_buf[k], float(ts[k]))
-                if problem:
-                    self._set_fault(problem)
+        if self.fault is None:
+            problem = self._check_chunk("emg", self._emg_buf[:n], ts)
+            if problem:
+                self._set_fault(problem)
         if self.fault is not None:
             return
         p = self._pending_n
@@ -497,40 +533,84 @@ class AssistLoop:
         self._pending_arrival[p : p + n] = now
         self._pending_n = p + n
 
+    def _emg_in(self, ts: float) -> bool:
+        """The EMG stamped up to `ts` (loop clock) has arrived."""
+        return self._pending_n > 0 and self._pending_ts[self._pending_n - 1] >= ts - 0.25 / self.cfg.emg.rate
+
+    def _filter_until(self, ts: float) -> np.ndarray | None:
+        """Filter, in order, the pending EMG stamped at or before `ts`; the newest envelope
+        (fraction of MVC), or None if there was none."""
+        p = self._pending_n
+        m = int(np.searchsorted(self._pending_ts[:p], ts + 0.25 / self.cfg.emg.rate, side="right"))
+        if not m:
+            return None
+        env = self.envelope.process(self._pending[:m])[-1]
+        self._emg_used = (self.n_emg_filtered + m - 1, float(self._pending_ts[m - 1]), float(self._pending_arrival[m - 1]))
+        self.n_emg_filtered += m
+        rest = p - m
+        if rest:
+            self._pending[:rest] = self._pending[m:p]
+            self._pending_ts[:rest] = self._pending_ts[m:p]
+            self._pending_arrival[:rest] = self._pending_arrival[m:p]
+        self._pending_n = rest
+        return env / self.emg_max
+
+    def _fill_late_emg(self) -> None:
+        """Write the envelopes of earlier ticks whose EMG has now arrived into the controller's
+        feature history (`AssistController.revise_emg`), oldest first."""
+        while self.fault is None and self._late and self._emg_in(self._late[0][1]):
+            tick, ts = self._late.popleft()
+            env = self._filter_until(ts)
+            if env is None:  # cannot happen: _emg_in says a sample at ts is pending
+                continue
+            self._env = env
+            try:
+                self.ctrl.revise_emg(self._ticks - 1 - tick, env)
+            except ValueError as e:
+                self._set_fault(f"late EMG: {e}")
+            if self.ctrl.fault:
+                self._set_fault(f"controller: {self.ctrl.phase}")
+
+    def _reset_controller(self) -> None:
+        """A new trial (or a re-arm): the controller forgets, and so do the ticks awaiting EMG."""
+        self.ctrl.reset()
+        self._ticks = 0
+        self._late.clear()
+
     def _tick(self, x: np.ndarray, ts_raw: float, clock) -> None:
         """One control tick for a robot sample already checked (`run`)."""
         ts = ts_raw + self.clock_offset["robot"]  # the loop's clock, as the EMG's pending stamps
-        # EMG up to this sample's time: wait for it at most emg_wait_ms.
-        half = 0.25 / self.cfg.emg.rate
         self._pull_emg(clock())
-        if self.fault is None and (self._pending_n == 0 or self._pending_ts[self._pending_n - 1] < ts - half):
+        self._fill_late_emg()
+        # Lag (in ticks, after this tick) of the oldest tick still missing its EMG, or None.
+        missing = self._ticks - self._late[0][0] if self._late else (None if self._emg_in(ts) else 0)
+        if self.fault is None and missing is not None and self.ctrl.phase == "waiting-for-onset" and x[2] > ONSET_THRESHOLD and missing >= min(self.ctrl.latency_ticks, self._ticks):
+            # This sample may be the onset, and its estimate would average a tick still
+            # missing its EMG: wait for that EMG (at most emg_wait_ms).
             until = clock() + self.cfg.emg_wait_ms * 1e-3
-            while self.fault is None and (self._pending_n == 0 or self._pending_ts[self._pending_n - 1] < ts - half) and clock() < until:
+            while self.fault is None and not self._emg_in(ts) and clock() < until:
                 time.sleep(5e-5)
                 self._pull_emg(clock())
+            self._fill_late_emg()
+        elif self.fault is None and missing is not None and missing >= self.ctrl.latency_ticks + self.ctrl.window_ticks:
+            self._set_fault(f"EMG lags the robot state by {missing} ticks, more than the feature latency and window: the goal estimate would miss it")
         if self.fault is not None:
             self._push(np.zeros(2), ts, self.n_robot - 1)
             return
-        # Filter, in order, the pending EMG stamped at or before ts.
-        p = self._pending_n
-        m = int(np.searchsorted(self._pending_ts[:p], ts + half, side="right"))
-        if m:
-            env = self.envelope.process(self._pending[:m])[-1]
-            self._emg_used = (self.n_emg_filtered + m - 1, float(self._pending_ts[m - 1]), float(self._pending_arrival[m - 1]))
-            self.n_emg_filtered += m
-            self._env = env / self.emg_max
-            self._filtered_any = True
-            rest = p - m
-            if rest:
-                self._pending[:rest] = self._pending[m:p]
-                self._pending_ts[:rest] = self._pending_ts[m:p]
-                self._pending_arrival[:rest] = self._pending_arrival[m:p]
-            self._pending_n = rest
-        if not self._filtered_any:
+        on_time = not self._late and self._emg_in(ts)
+        env = self._filter_until(ts)  # this tick's envelope if on time, else the newest there is
+        if env is not None:
+            self._env = env
+        if self._env is None:
             self._show("no-emg", " (no EMG sample at or before the robot sample yet: venting)")
             self._push(np.zeros(2), ts, self.n_robot - 1)
             return
+        if not on_time:
+            # Tick on: the command does not depend on this tick's EMG (the estimate reads
+            # features `latency` ticks old); `_fill_late_emg` writes the true one in later.
+            self._late.append((self._ticks, ts))
         u = self.ctrl.tick(ts, self._env, x[0:2], x[2:4], x[4:6])
+        self._ticks += 1
         phase = self.ctrl.phase
         if self.ctrl.fault:
             self._set_fault(f"controller: {phase}")
@@ -550,7 +630,7 @@ class AssistLoop:
             # No trial markers: the next trial starts once the shoulder has been still for rest_ms.
             self._still = self._still + 1 if abs(x[2]) < 0.2 else 0
             if self._still >= self.cfg.rest_ms * 1e-3 * self.cfg.robot.rate:
-                self.ctrl.reset()
+                self._reset_controller()
                 self.trial += 1
                 self._still = 0
                 self._show("waiting-for-onset")

@@ -19,6 +19,8 @@ For fault tests the stand-in can misbehave on purpose from ``fault_at`` seconds 
 session: one ``nan``, ``inf`` or ``huge`` sample in EMG channel 1, ``stall`` (the robot clock repeats
 its timestamp), ``backwards`` (it jumps back 10 ms), ``silence`` (stops publishing but
 stays alive); and publish a wrong channel count or rate (``emg_channels``, ``emg_rate``).
+``emg_lag_ms`` holds every EMG sample back that long before publishing it (stamps
+unchanged), as an amplifier that sends in blocks or over a slower link does.
 """
 
 from __future__ import annotations
@@ -51,6 +53,7 @@ class WearerStreamConfig:
     emg_rate: float | None = None
     fault: str | None = None
     fault_at: float = 0.5
+    emg_lag_ms: float = 0.0
     rest: float = 0.3
     stats: dict = field(default_factory=dict)
 
@@ -65,6 +68,8 @@ class WearerStreamer:
             raise ValueError(f"fault must be one of {FAULTS}, got {config.fault!r}")
         if not config.distances:
             raise ValueError("distances must not be empty")
+        if not (math.isfinite(config.emg_lag_ms) and config.emg_lag_ms >= 0):
+            raise ValueError(f"emg_lag_ms must be finite and >= 0, got {config.emg_lag_ms}")
         self.cfg = config
         self.wearer = wearer if wearer is not None else SimulatedSubject(seed=config.seed)
         self.log = log
@@ -112,6 +117,9 @@ class WearerStreamer:
         g = -1
         last_ts = math.nan
         fault_tick = round(c.fault_at * 1e3) if c.fault else None
+        from collections import deque
+
+        held: deque = deque()  # EMG samples waiting out emg_lag_ms: (due, sample, stamp)
         self.log(f"stream-wearer: {len(schedule)} throws ({c.throws} x {'/'.join(f'{d:g}' for d in c.distances)} m), seed {c.seed}")
 
         def publish(sample, g):
@@ -132,9 +140,12 @@ class WearerStreamer:
             if c.emg_channels != 8:
                 emg = np.resize(emg, (n, c.emg_channels))
             for r in range(n):
-                self.emg_out.push_sample(emg[r], ts - (n - 1 - r) * 0.5e-3)
+                held.append((ts + c.emg_lag_ms * 1e-3, emg[r].copy(), ts - (n - 1 - r) * 0.5e-3))
+            while held and held[0][0] <= ts:
+                _, e, e_ts = held.popleft()
+                self.emg_out.push_sample(e, e_ts)
+                n_emg += 1
             self.robot_out.push_sample(np.r_[sample.q, sample.qd, sample.pressure], ts)
-            n_emg += n
             n_robot += 1
             last_ts = ts
 
