@@ -26,9 +26,12 @@ throws (blocks of throws as groups), over `StudyConfig.latencies_ms`, unless
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._core import WeightMap
+from .._validation import OutOfRangeWarning
 from ..estimator import GoalEstimator
 from ..features import onset_features, select_latency
 from .config import StudyConfig
@@ -129,14 +132,17 @@ def features(trials_by_goal, latency: float, window: float) -> np.ndarray:
 
 def holdout(known: dict, goals, latency: float, window: float):
     """Hold-one-goal-out: linear PLS on the other goals, estimate on the held-out goal's
-    throws; mean (m) and RMSE (m) per held-out goal."""
+    throws; mean (m) and RMSE (m) per held-out goal. Holding out the nearest or the farthest
+    goal extrapolates by design, so the estimator's `OutOfRangeWarning` is not shown here."""
     means, rmse = [], []
     for g in goals:
         train = [t for h in goals if h != g for t in known[h]]
         X, y = onset_features(train, latency, window)
         est = GoalEstimator(n_components=1).fit(X, y)
         Xg, yg = onset_features(known[g], latency, window)
-        p = est.predict(Xg)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", OutOfRangeWarning)
+            p = est.predict(Xg)
         means.append(float(p.mean()))
         rmse.append(float(np.sqrt(np.mean((p - yg) ** 2))))
     return np.array(means), np.array(rmse)
