@@ -81,3 +81,20 @@ def test_no_robot_condition_has_no_robot(wearer):
     assert abs(nr.miss) < 0.3  # the plan on its own arm still goes near the hoop
     with pytest.raises(ValueError, match="assist"):
         wearer.throw(1.0, 0, robot=False, assist=ConstantAssist([0.1, 0.1]))
+
+
+def test_an_aim_drifted_short_of_the_release_point_still_plans():
+    """After a run of long misses the aim correction can ask for a throw closer than the hand
+    lets go (a 57-throw assisted session of the hardware stand-in did, and crashed it): the
+    plan then aims at the nearest distance the geometry allows, and the throw goes on."""
+    from goalassist.wearer.subject import AIM_MARGIN
+
+    w = ga.SimulatedSubject(seed=0)
+    w._aim[True].c = np.array([-1.5, 0.0])  # aim(1 m) = -0.5 m
+    run = w.start_throw(1.0, session=0, condition="A")
+    assert run.aimed < 0
+    nearest = w.task.release_point(w.body)[0] + AIM_MARGIN
+    np.testing.assert_allclose(run.plan.x[-1, :4], ga.ThrowTask(distance=nearest).release_target(w.body), atol=0.05)
+    while not run.done:
+        run.tick(np.zeros(2))
+    assert np.isfinite(run.finish().miss)

@@ -79,6 +79,11 @@ class ThrowTask:
         """ArmPam state at the start: at rest, pressures and previous command 0."""
         return np.array([*self.start, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
+    def release_point(self, subject: Subject) -> np.ndarray:
+        """The hand at release, ``(x, y)`` m: forward of the shoulder, above the floor. A goal
+        must lie beyond ``x``."""
+        return hand_position(subject, np.asarray(self.release_posture)) + (0.0, subject.shoulder_height)
+
     def release_target(self, subject: Subject) -> np.ndarray:
         """Release state `[q1, q2, qd1, qd2]` that sends the ball through the hoop centre
         descending at `entry_angle`.
@@ -88,7 +93,7 @@ class ThrowTask:
         offsets from the release point to the hoop centre.
         """
         q = np.asarray(self.release_posture)
-        pos = hand_position(subject, q) + (0.0, subject.shoulder_height)
+        pos = self.release_point(subject)
         d, h = self.distance - pos[0], self.hoop_height - pos[1]
         if d <= 0:
             raise ValueError(

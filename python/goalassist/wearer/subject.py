@@ -86,6 +86,10 @@ PLAN_TOL, PLAN_MAX_ITER = 1e-4, 150
 #: converged and cost up to 0.6 m of miss in closed loop; with 60 the misses stay within about
 #: 0.2 m (mostly 0.05 m), as with fully converged plans (about 70 iterations).
 REPLAN_MAX_ITER = 60
+#: The nearest distance a plan aims at, beyond the release point (m): a guard (no throw
+#: lands closer than the hand lets go), not a model of behaviour. It acts only when the aim
+#: correction has drifted that short.
+AIM_MARGIN = 0.1
 #: Least excitation of every muscle in the first guess of a plan.
 PLAN_START_EXCITATION = 0.2
 #: Posture regulator weights (joint angle, velocity; activations; excitations).
@@ -509,7 +513,11 @@ class ThrowRun:
         aimed = w._aim[robot].aim(distance) * (1.0 + p.planning_noise * rng.standard_normal())
         key = (robot, round(distance, 9))
         warm = w._plans.get(key)
-        sol = w.plan(max(aimed, 0.1), model, x_hold, u_init=None if warm is None else warm.u)
+        # No throw lands closer than the release point: after a run of long misses the aim
+        # correction can ask for one (seen in 57-throw assisted sessions), so the plan keeps
+        # at least AIM_MARGIN beyond it. `aimed` keeps the wish.
+        nearest = w.task.release_point(w.body)[0] + AIM_MARGIN
+        sol = w.plan(max(aimed, nearest), model, x_hold, u_init=None if warm is None else warm.u)
         w._plans[key] = sol
         self.plan, self.aimed = sol, aimed
         self.n_hold = round(rng.uniform(0.30, 0.40) / dt)
