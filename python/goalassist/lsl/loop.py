@@ -51,12 +51,15 @@ vents first, then the recording is closed. Between ticks the loop hands the reco
 buffered samples to the file once a second (`goalassist.lsl.recording.Recorder`), so a
 loop that is killed loses at most the last second of its recording.
 
-Why the loop is Python: measured with ``benches/lsl_loop.py`` (60 s at 1 kHz, the
-stand-in in a second process, both under ``SCHED_FIFO``, on the shared 2-core machine at a
-load average of 10-12), the loop answered a robot sample in 0.06-0.3 ms (p50) and
-0.2-0.6 ms (p99), lost no sample and used 33-62 % of one core. The ticks it missed
-(0.02-0.4 %) were stalls of several ms of the whole process, not slow ticks; a Rust thread
-would cut the CPU (the envelope filter is most of the ~0.3 ms) but not those stalls.
+Why the loop is Python: measured with ``benches/lsl_loop.py`` (95 s at 1 kHz, the stand-in
+in a second process, both under ``SCHED_FIFO``, on the 2-core machine at a load average of
+1.4), the loop answered a robot sample in 0.17 ms (p50) and 0.41 ms (p99), lost no sample,
+used 49 % of one core (a third of it liblsl's threads) and answered 0.077 % of the samples
+later than 1 ms: single ticks held up by the scheduler, and the backlog after stalls of the
+whole machine of 2-20 ms, which a Rust thread would share. What had made a Python tick slow
+was ``scipy.signal.sosfilt``'s per-call set-up (64 us for two samples), now the core's
+`EmgEnvelope` (1.4 us), and waiting for EMG that arrives after its robot sample, which the
+loop no longer does (above).
 """
 
 from __future__ import annotations
