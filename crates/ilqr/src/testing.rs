@@ -114,6 +114,14 @@ pub fn blockwise_relative_error<const R: usize, const C: usize>(
     worst
 }
 
+/// A coupled pair of damped double integrators discretised at `dt` (neither symmetric nor
+/// diagonal): the linear plant of the LQ checks (Riccati, iLQG, multiple shooting).
+pub fn coupled_double_integrators(dt: f64) -> crate::LinearModel<4, 2> {
+    let a = nalgebra::Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, -0.3 * dt, 0.1 * dt, 1.0 - 0.2 * dt, 0.05 * dt, 0.2 * dt, -0.4 * dt, 0.0, 1.0 - 0.1 * dt);
+    let b = SMatrix::<f64, 4, 2>::new(0.0, 0.0, 0.0, 0.0, dt, 0.3 * dt, -0.2 * dt, dt);
+    crate::LinearModel::new(a, b).expect("valid linear model")
+}
+
 /// The default subject's combined arm (70 kg, 1.70 m, 0.6 kg ball, default exoskeleton
 /// links, 0.1 N m s/rad damping): the numbers `goalassist.Subject().arm()` computes, which
 /// `tests/test_defaults.py` checks against this function's Python twin.

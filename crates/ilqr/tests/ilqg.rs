@@ -159,8 +159,7 @@ struct Lq {
 
 fn lq() -> (Lq, Vector4<f64>) {
     let dt = 0.02;
-    let a = Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, -0.3 * dt, 0.1 * dt, 1.0 - 0.2 * dt, 0.05 * dt, 0.2 * dt, -0.4 * dt, 0.0, 1.0 - 0.1 * dt);
-    let b = SMatrix::<f64, 4, 2>::new(0.0, 0.0, 0.0, 0.0, dt, 0.3 * dt, -0.2 * dt, dt);
+    let ilqr::LinearModel { a, b } = ilqr::testing::coupled_double_integrators(dt);
     let w = CostWeights::<4, 2> {
         r: Matrix2::new(0.05, 0.01, 0.01, 0.03),
         q: Matrix4::from_diagonal(&Vector4::new(0.2, 0.1, 0.0, 0.0)),

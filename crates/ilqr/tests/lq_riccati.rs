@@ -1,13 +1,11 @@
 //! On an LQ problem iLQR must reproduce the discrete Riccati recursion in one step.
 
 use ilqr::{ControlBounds, CostWeights, Ilqr, LinearModel, QuadraticCost, Settings, Status};
-use nalgebra::{Matrix2, Matrix4, SMatrix, Vector2, Vector4};
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 
 fn problem() -> (LinearModel<4, 2>, CostWeights<4, 2>, Vector4<f64>) {
     let dt = 0.01;
-    // A damped double integrator pair with coupling: not symmetric, not diagonal.
-    let a = Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, -0.3 * dt, 0.1 * dt, 1.0 - 0.2 * dt, 0.05 * dt, 0.2 * dt, -0.4 * dt, 0.0, 1.0 - 0.1 * dt);
-    let b = SMatrix::<f64, 4, 2>::new(0.0, 0.0, 0.0, 0.0, dt, 0.3 * dt, -0.2 * dt, dt);
+    let model = ilqr::testing::coupled_double_integrators(dt);
     let mut w = CostWeights::<4, 2>::default();
     w.r = Matrix2::new(0.5, 0.1, 0.1, 0.3);
     w.q = Matrix4::from_diagonal(&Vector4::new(2.0, 1.0, 0.1, 0.2));
@@ -15,7 +13,7 @@ fn problem() -> (LinearModel<4, 2>, CostWeights<4, 2>, Vector4<f64>) {
     w.x_ref = Vector4::new(0.2, -0.1, 0.0, 0.0);
     w.x_target = Vector4::new(1.0, -0.5, 0.0, 0.0);
     w.u_ref = Vector2::new(0.1, 0.0);
-    (LinearModel::new(a, b).unwrap(), w, Vector4::new(0.3, 0.4, -1.0, 0.5))
+    (model, w, Vector4::new(0.3, 0.4, -1.0, 0.5))
 }
 
 #[test]

@@ -7,12 +7,11 @@
 
 use ilqr::testing::{default_subject_arm, rng, uniform};
 use ilqr::{ControlBounds, Cost, CostWeights, Dynamics, Ilqr, LinearModel, QuadraticCost, Settings, Status};
-use nalgebra::{Matrix2, Matrix4, SMatrix, SVector, Vector2, Vector4};
+use nalgebra::{Matrix2, Matrix4, SVector, Vector2, Vector4};
 
 fn lq() -> (LinearModel<4, 2>, QuadraticCost<4, 2>, Vector4<f64>) {
     let dt = 0.01;
-    let a = Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, -0.3 * dt, 0.1 * dt, 1.0 - 0.2 * dt, 0.05 * dt, 0.2 * dt, -0.4 * dt, 0.0, 1.0 - 0.1 * dt);
-    let b = SMatrix::<f64, 4, 2>::new(0.0, 0.0, 0.0, 0.0, dt, 0.3 * dt, -0.2 * dt, dt);
+    let model = ilqr::testing::coupled_double_integrators(dt);
     let w = CostWeights::<4, 2> {
         r: Matrix2::new(0.5, 0.1, 0.1, 0.3),
         q: Matrix4::from_diagonal(&Vector4::new(2.0, 1.0, 0.1, 0.2)),
@@ -22,7 +21,7 @@ fn lq() -> (LinearModel<4, 2>, QuadraticCost<4, 2>, Vector4<f64>) {
         u_ref: Vector2::new(0.1, 0.0),
         ..Default::default()
     };
-    (LinearModel::new(a, b).unwrap(), QuadraticCost::new(w, None).unwrap(), Vector4::new(0.3, 0.4, -1.0, 0.5))
+    (model, QuadraticCost::new(w, None).unwrap(), Vector4::new(0.3, 0.4, -1.0, 0.5))
 }
 
 fn guess<const N: usize>(seed: u64, len: usize, scale: f64) -> Vec<SVector<f64, N>> {

@@ -564,7 +564,7 @@ class AssistLoop:
         while self.fault is None and self._late and self._emg_in(self._late[0][1]):
             tick, ts = self._late.popleft()
             env = self._filter_until(ts)
-            if env is None:  # cannot happen: _emg_in says a sample at ts is pending
+            if env is None:  # a gap in the EMG: no sample belongs to that tick, its placeholder stays
                 continue
             self._env = env
             try:
