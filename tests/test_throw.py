@@ -215,3 +215,43 @@ def test_bad_release_state_is_refused(default_subject):
         ga.ball_flight(default_subject, [0.1, 0.2, np.nan, 1.0], task)
     with pytest.raises(ValueError, match="release_state"):
         ga.ball_flight(default_subject, [0.1, 0.2], task)
+
+
+def test_the_closest_approach_matches_a_dense_flight():
+    """The cubic's closed-form roots against the flight sampled every 10 us, over random
+    releases and points: far, near, behind the ball, and throws with one or three turning points."""
+    from goalassist.throw import _closest_approach
+
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 3.0, 300_001)
+    for _ in range(200):
+        p0, point = rng.normal(size=2), rng.normal(size=2) * 2.0
+        vel = rng.normal(size=2) * rng.choice([0.01, 1.0, 6.0])
+        c = np.column_stack([p0[0] + vel[0] * t, p0[1] + vel[1] * t - 4.905 * t**2])
+        dense = np.hypot(*(c - point).T)
+        dist, when = _closest_approach(p0, vel, 9.81, point)
+        i = int(np.argmin(dense))
+        if 0 < i < t.size - 1:  # an interior least distance: refine it between the samples
+            f = lambda s: math.hypot(p0[0] + vel[0] * s - point[0], p0[1] + vel[1] * s - 4.905 * s * s - point[1])  # noqa: E731
+            res = minimize_scalar(f, bounds=(t[i - 1], t[i + 1]), method="bounded", options={"xatol": 1e-12})
+            assert dist <= res.fun + 1e-12 and abs(dist - res.fun) < 1e-9
+        elif i == 0:
+            assert abs(dist - dense[0]) < 1e-9
+
+
+def test_the_margin_gradient_is_the_envelope_of_the_closest_approach(default_subject):
+    """``|d gap / d v| = t*``: the margin with the exact gradient against central differences."""
+    from goalassist.throw import _closest_approach
+
+    task = ga.ThrowTask(distance=2.0)
+    d, h = task._offsets(default_subject)
+    g, reach = default_subject.gravity, task.ball_radius + task.rim_radius
+    for beta in np.radians([45.0, 60.0, 75.0]):
+        v0, phi = launch(d, h, beta, g)
+        vel = v0 * np.array([math.cos(phi), math.sin(phi)])
+        step, margins = 1e-6 * v0, []
+        for rim in task.rim_points - np.array([task.distance - d, task.hoop_height - h]):
+            gap = lambda w: _closest_approach(np.zeros(2), w, g, rim)[0] - reach  # noqa: E731
+            grad = [(gap(vel + step * e) - gap(vel - step * e)) / (2.0 * step) for e in np.eye(2)]
+            margins.append(gap(vel) / math.hypot(*grad))
+        assert math.isclose(velocity_margin(d, h, beta, g, task.hoop_radius, task.ball_radius, task.rim_radius), min(margins) / v0, rel_tol=1e-8)

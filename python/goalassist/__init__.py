@@ -33,25 +33,49 @@ try:
 except _PackageNotFoundError:  # run from a source tree that was never installed
     __version__ = "0+unknown"
 
-from ._core import ArmPam, AssistController, BlendedPolicy, LinearModel, PamParams, PolicyFileError, TwoLinkArm, WeightMap
-from ._core import MuscleArm, MuscleArmPam
+from ._core import ArmPam, AssistController, BlendedPolicy, LinearModel, MuscleArm, MuscleArmPam, PamParams, PolicyFileError, TwoLinkArm, WeightMap
 from ._validation import OutOfRangeWarning
-from .animation import ThrowAnimation, animate_throw, draw_throw
-from .bank_design import BankDesign, plan_bank
-from .blend import calibrate_weights, calibrated_range, goal_weights
-from .emg import CausalEnvelope, envelope, motion_onset, mvc_amplitude, percent_mvc
-from .estimator import EstimatorFileError, GoalEstimator
-from .lsl.recording import Recording, RecordingFileError, load_recording, read_xdf
-from .features import LatencySelection, feature_window, onset_features, select_latency, trial_features
-from .planning import Cost, MotorNoise, Policy, Solution, Solver, ThrowWeights, plan_throw, solve, solve_many
-from .policy_io import load_policies, save_policies
-from .study import write_report
-from .wearer import SimulatedSubject
-from .study import StudyConfig, StudyResult, run_study
-from .subject import ExoskeletonLinks, Subject
-from .throw import BallFlight, ThrowTask, ball_flight
-from .trial_plots import plot_trial
-from .trials import Trial, TrialFileError, TrialSet, load_trials, read_c3d, save_trials
+
+#: Where each public name lives. They load on first use (PEP 562), so that ``import goalassist``
+#: costs the Rust core and numpy only: the plotting (matplotlib), signal processing (scipy),
+#: estimation (scikit-learn), live-stream and study code load when a name of theirs is used.
+_HOMES = {
+    "animation": ("ThrowAnimation", "animate_throw", "draw_throw"),
+    "bank_design": ("BankDesign", "plan_bank"),
+    "blend": ("calibrate_weights", "calibrated_range", "goal_weights"),
+    "emg": ("CausalEnvelope", "envelope", "motion_onset", "mvc_amplitude", "percent_mvc"),
+    "estimator": ("EstimatorFileError", "GoalEstimator"),
+    "features": ("LatencySelection", "feature_window", "onset_features", "select_latency", "trial_features"),
+    "lsl.recording": ("Recording", "RecordingFileError", "load_recording", "read_xdf"),
+    "planning": ("Cost", "MotorNoise", "Policy", "Solution", "Solver", "ThrowWeights", "plan_throw", "solve", "solve_many"),
+    "policy_io": ("load_policies", "save_policies"),
+    "study": ("StudyConfig", "StudyResult", "run_study", "write_report"),
+    "subject": ("ExoskeletonLinks", "Subject"),
+    "throw": ("BallFlight", "ThrowTask", "ball_flight"),
+    "trial_plots": ("plot_trial",),
+    "trials": ("Trial", "TrialFileError", "TrialSet", "load_trials", "read_c3d", "save_trials"),
+    "wearer": ("SimulatedSubject",),
+}
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+
+def __getattr__(name: str):
+    import importlib
+    import importlib.util
+
+    module = _HOME_OF.get(name)
+    if module is None:
+        if name.startswith("_") or importlib.util.find_spec(f"{__name__}.{name}") is None:
+            raise AttributeError(f"module 'goalassist' has no attribute {name!r}")
+        return importlib.import_module(f".{name}", __name__)  # a submodule, e.g. goalassist.study
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "ArmPam",

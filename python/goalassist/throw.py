@@ -170,18 +170,20 @@ def velocity_margin(d: float, h: float, beta: float, g: float, hoop_radius: floa
     """How far the release velocity of the throw through the hoop centre at `beta` can move, in
     any direction, before the ball touches a rim, relative to its speed: ``min over the rims of
     gap / |d gap / d v| / |v|``, with ``gap`` the least distance of the ball centre from the rim
-    tube centre minus ``ball_radius + rim_radius`` (first order in the velocity error; central
-    differences). Negative when the central throw already touches a rim. Frame: release point
-    at the origin, hoop centre at ``(d, h)``."""
+    tube centre minus ``ball_radius + rim_radius`` (first order in the velocity error).
+    Negative when the central throw already touches a rim. Frame: release point at the origin,
+    hoop centre at ``(d, h)``.
+
+    The gradient is exact: the least distance is reached at a time ``t* > 0`` where its time
+    derivative vanishes, so (envelope theorem) ``d gap / d v = t* e`` with ``e`` the unit vector
+    from the rim to the ball, and ``|d gap / d v| = t*``."""
     v0, phi = launch(d, h, beta, g)
-    vel = v0 * np.array([math.cos(phi), math.sin(phi)])
+    vel = (v0 * math.cos(phi), v0 * math.sin(phi))
     reach, r = ball_radius + rim_radius, hoop_radius + rim_radius
-    step = 1e-6 * v0
     margins = []
-    for rim in (np.array([d - r, h]), np.array([d + r, h])):
-        gap = lambda w: _closest_approach(np.zeros(2), w, g, rim)[0] - reach  # noqa: E731
-        grad = [(gap(vel + step * e) - gap(vel - step * e)) / (2.0 * step) for e in np.eye(2)]
-        margins.append(gap(vel) / math.hypot(*grad))
+    for rim in ((d - r, h), (d + r, h)):
+        dist, t = _closest_approach((0.0, 0.0), vel, g, rim)
+        margins.append((dist - reach) / t if t > 0 else math.inf)
     return min(margins) / v0
 
 
@@ -204,17 +206,48 @@ def max_margin_entry_angle(d: float, h: float, g: float, hoop_radius: float, bal
     return float(res.x)
 
 
-def _closest_approach(p0: np.ndarray, vel: np.ndarray, g: float, point: np.ndarray) -> tuple[float, float]:
+def _closest_approach(p0, vel, g: float, point) -> tuple[float, float]:
     """Least distance from `point` to the ball centre ``p0 + vel t - (0, g t^2 / 2)`` over
-    ``t >= 0``, and its time: the real non-negative roots of the cubic
-    ``d/dt |c(t) - point|^2 / 2 = 0``, and ``t = 0``."""
-    r = np.asarray(p0, dtype=float) - point
-    a = np.array([0.0, -0.5 * g])
-    roots = np.roots([2.0 * a @ a, 3.0 * a @ vel, vel @ vel + 2.0 * a @ r, r @ vel])
-    ts = [0.0] + [float(t.real) for t in roots if abs(t.imag) < 1e-9 and t.real > 0]
-    dist = [float(np.hypot(*(r + vel * t + a * t * t))) for t in ts]
-    i = int(np.argmin(dist))
-    return dist[i], ts[i]
+    ``t >= 0``, and its time: the best of ``t = 0`` and the real non-negative roots of the cubic
+    ``d/dt |c(t) - point|^2 / 2 = 0`` (`_cubic_roots`)."""
+    rx, ry = float(p0[0]) - float(point[0]), float(p0[1]) - float(point[1])
+    vx, vy = float(vel[0]), float(vel[1])
+    ay = -0.5 * g
+    candidates = [0.0] + [t for t in _cubic_roots(2.0 * ay * ay, 3.0 * ay * vy, vx * vx + vy * vy + 2.0 * ay * ry, rx * vx + ry * vy) if t > 0]
+    best = min((math.hypot(rx + vx * t, ry + (vy + ay * t) * t), t) for t in candidates)
+    return best[0], best[1]
+
+
+def _cubic_roots(a: float, b: float, c: float, d: float) -> list[float]:
+    """Real roots of ``a t^3 + b t^2 + c t + d`` (``a > 0``): Cardano's or the trigonometric
+    form of the depressed cubic, each root then polished by two Newton steps on the cubic
+    itself (the closed forms lose digits near double roots; near one the distance is flat
+    in ``t``, so what is left does not matter to `_closest_approach`)."""
+    b, c, d = b / a, c / a, d / a
+    shift = b / 3.0
+    p = c - b * shift
+    q = d - c * shift + 2.0 * shift**3
+    disc = 0.25 * q * q + p**3 / 27.0
+    if disc > 0.0:
+        w = -0.5 * q - math.copysign(math.sqrt(disc), q)
+        u = math.copysign(abs(w) ** (1.0 / 3.0), w)
+        roots = [u - p / (3.0 * u) if u != 0.0 else 0.0]
+    elif p == 0.0:
+        roots = [0.0]
+    else:
+        m = 2.0 * math.sqrt(-p / 3.0)
+        theta = math.acos(max(-1.0, min(1.0, 3.0 * q / (p * m)))) / 3.0
+        roots = [m * math.cos(theta - 2.0 * math.pi * k / 3.0) for k in range(3)]
+    polished = []
+    for s in roots:
+        t = s - shift
+        for _ in range(2):
+            slope = (3.0 * t + 2.0 * b) * t + c
+            if slope == 0.0:
+                break
+            t -= (((t + b) * t + c) * t + d) / slope
+        polished.append(t)
+    return polished
 
 
 def hand_position(subject: Subject, q) -> np.ndarray:
