@@ -12,10 +12,11 @@ import goalassist as ga
 from goalassist.blend import landing_curve, position_weights
 
 DT = 1e-3
-#: The target family these blend measurements were made on (docs/blending.md): the fixed
-#: 50 deg entry and the centre-crossing rule. The per-distance entry angle moves the targets,
-#: and with them the blend errors (the 5-policy bank's worst velocity error at 2.75 m is then
-#: 0.40 of the 2-policy bank's, not < 0.25): a re-measurement for the docs, not a test change.
+#: The target family of the first study (the fixed 50 deg entry and the centre-crossing rule),
+#: on which these tests' numbers were measured. docs/blending.md's temperature table is now
+#: measured on the default throw (per-distance entry, geometric scoring) by
+#: scripts/blend_regimes.py; there the 5-policy bank's worst velocity error is 0.37 of the
+#: 2-policy bank's (1.25 against 3.38 rad/s at lambda 1e4), not < 0.25 as on this family.
 FAMILY = ga.ThrowTask(entry_angle=np.radians(50.0), scoring="centre")
 
 

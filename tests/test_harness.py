@@ -1,12 +1,13 @@
 """The harness's falsification checks (`goalassist check-harness`): each can fail."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from goalassist.cli import main
-from goalassist.study.harness import PolicyClock, check_harness, check_wearer, trial_differences, zero_pressure_equals_na
+from goalassist.study.harness import PolicyClock, check_harness, check_wearer, harmful_assist, trial_differences, zero_pressure_equals_na
 from goalassist.study import StudyConfig
 from goalassist.study.protocol import ZeroPressure
 
@@ -66,14 +67,33 @@ def test_check_harness_reports_the_four_checks_and_refuses_bad_throws():
     out = check_harness(seed=0, throws=1)
     assert out["zero_pressure_equals_na"] is True and out["zero_pressure_differed"] == {}
     assert set(out["passive_wearer"]) == {"1.0", "3.0"}
-    assert set(out["harmful_assist"]) == {"na", "harmful", "distance", "na_abs_miss", "harmful_abs_miss"} and out["harmful_assist"]["distance"] == 2.0
+    h = out["harmful_assist"]
+    assert set(h) == {"na", "harmful", "distance", "policy_goal", "na_abs_miss", "harmful_abs_miss", "sign_flipped", "sign_flipped_abs_miss"}
+    assert h["distance"] == 2.0 and h["policy_goal"] == 1.0
     assert set(out["passive_wearer_sensed_release"]) == {"1.0", "3.0"}
-    assert 0 <= out["plans_converged"] <= 1 and out["plans"] == 2 + 2 + 2 + 2  # NA and 0 MPa; 1 and 3 m slack, clock and sensed release; NA and harmful
+    assert 0 <= out["plans_converged"] <= 1 and out["plans"] == 2 + 2 + 2 + 3  # NA and 0 MPa; 1 and 3 m slack, clock and sensed release; NA, harmful, sign-flipped
     expected = out["zero_pressure_equals_na"] and all(r > 0 for r in out["passive_wearer"].values()) and out["harmful_assist"]["harmful"] < out["harmful_assist"]["na"]
     assert out["passed"] is expected
     json.dumps(out)  # plain JSON
     with pytest.raises(ValueError, match="throws"):
         check_harness(throws=0)
+
+
+def test_a_robot_pushing_towards_the_nearer_goal_makes_the_throws_short():
+    """The harmful robot is harmful in the way it should be: the 1 m policy under a 2 m throw
+    leaves every throw shorter than the same throw without assist (same draws), by over 10 cm."""
+    from goalassist.planning import plan_throw
+    from goalassist.study.harness import _clocked, _throw
+
+    w = check_wearer(StudyConfig(n_subjects=1, seed=1))
+    snapshot, statuses = w.state(), []
+    na = [_throw(w, 2.0, k, statuses) for k in range(2)]
+    w.restore(snapshot)
+    wrong = plan_throw(w.body, dataclasses.replace(w.task, distance=1.0), pam=w.robot.nominal_pams())
+    pushed = [_clocked(w, 2.0, k, wrong, statuses, slack=False) for k in range(2)]
+    assert all(p.miss < n.miss - 0.1 for p, n in zip(pushed, na)), [(p.miss, n.miss) for p, n in zip(pushed, na)]
+    with pytest.raises(ValueError, match="wrong_goal"):
+        harmful_assist(w, 2.0, 1, statuses, wrong_goal=2.0)
 
 
 def test_check_harness_command_prints_one_json_object(capsys):

@@ -152,16 +152,19 @@ def test_bad_samples_fault_and_vent(files, tmp_path, fault, needle):
 
 
 def test_the_release_marker_ends_the_assistance(files, tmp_path):
-    """The stand-in releases the ball (its fingertip sensor reports it 5 ms later) and brings the
+    """The stand-in releases the ball (its fingertip sensor reports it after the wearer's own
+    tactile delay, as in the study) and brings the
     arm back to rest physically: after the marker the loop ramps to 0 MPa, never above the
     plan's own largest command and never saturated, and no sample is a jump."""
     bank, est_path = files
-    sw, run = session(str(tmp_path), bank, est_path, wearer_args=["--distances", "1", "3", "--throws", "1"], run_args=["--timeout-ms", "200"])
+    # wearer seed 1: a tactile delay of 7 ms, unlike the 5 ms the stand-in once assumed for all
+    sw, run = session(str(tmp_path), bank, est_path, wearer_args=["--distances", "1", "3", "--throws", "1", "--seed", "1"], run_args=["--timeout-ms", "200"])
     assert sw.wait() == 0, sw.text
     assert run.wait() == 0, run.text
     assert run.text.count("released (release marker at t = ") == 2, run.text
     stats = json.load(open(tmp_path / "stats.json"))
-    assert [t["marker_tick"] - t["release_tick"] for t in stats["throws"]] == [5, 5]
+    delay = ga.SimulatedSubject(seed=1).n_tactile
+    assert delay == 7 and [t["marker_tick"] - t["release_tick"] for t in stats["throws"]] == [delay, delay]
     rec = load_recording(tmp_path / "rec.h5")
     _assert_safe(rec)
     b = ga.load_policies(bank)

@@ -176,7 +176,7 @@ def _check_harness(args) -> int:
         print(f"Harness checks, subject S1 of seed {out['seed']}, {_plural(out['throws'], 'throw')} per cell (SIMULATED):")
         print(f"  zero_pressure_equals_na: {out['zero_pressure_equals_na']}" + (f" (differed: {out['zero_pressure_differed']})" if out["zero_pressure_differed"] else ""))
         print("  passive_wearer: " + ", ".join(f"{k} m {100 * r:.0f}%" for k, r in out["passive_wearer"].items()))
-        print(f"  harmful_assist at {h['distance']:g} m: NA {100 * h['na']:.0f}%, harmful {100 * h['harmful']:.0f}%")
+        print(f"  harmful_assist at {h['distance']:g} m (the {h['policy_goal']:g} m policy): NA {100 * h['na']:.0f}%, harmful {100 * h['harmful']:.0f}% (sign-flipped feedback, a diagnostic: {100 * h['sign_flipped']:.0f}%)")
         print(f"  plans_converged: {100 * out['plans_converged']:.0f}% of {out['plans']} plans")
         print("  all checks hold" if out["passed"] else "  A CHECK FAILS")
     return 0 if out["passed"] else 1

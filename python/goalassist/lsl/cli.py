@@ -41,7 +41,7 @@ def _fail(cmd: str, msg) -> SystemExit:
 
 #: Keyword names in the library's messages, and the flag a user of the CLI typed for each.
 _FLAGS = {name: "--" + name.replace("_", "-") for name in (
-    "latency_ms", "window_ms", "timeout_ms", "emg_wait_ms", "resolve_timeout", "emg_lag_ms", "release_delay_ms",
+    "latency_ms", "window_ms", "timeout_ms", "emg_wait_ms", "resolve_timeout", "emg_lag_ms",
     "fault_at", "wait_timeout", "emg_max", "emg_channels", "emg_rate")}
 
 
@@ -193,7 +193,7 @@ def _stream_wearer(args) -> int:
             distances=tuple(args.distances), throws=args.throws, seed=args.seed, session=args.session,
             emg=specs["emg"], robot=specs["robot"], command=specs["command"], markers=specs["markers"],
             wait_timeout=args.wait_timeout, emg_channels=args.emg_channels, emg_rate=args.emg_rate,
-            fault=args.fault, fault_at=args.fault_at, emg_lag_ms=args.emg_lag_ms, release_delay_ms=args.release_delay_ms,
+            fault=args.fault, fault_at=args.fault_at, emg_lag_ms=args.emg_lag_ms,
         )
         streamer = WearerStreamer(cfg, log=lambda m: print(f"{pylsl.local_clock():10.3f} {m}", flush=True))
     except ValueError as e:
@@ -330,7 +330,6 @@ def add_commands(sub) -> None:
     sw.add_argument("--emg-channels", type=int, default=8, help=argparse.SUPPRESS)
     sw.add_argument("--emg-rate", type=float, default=None, help=argparse.SUPPRESS)
     sw.add_argument("--fault", default=None, help="misbehave on purpose: nan, inf, huge, stall, backwards, silence or jump")
-    sw.add_argument("--release-delay-ms", type=float, default=5.0, help="fingertip sensor: from the ball leaving the hand to the release marker (default 5 ms)")
     sw.add_argument("--lsl-log", action="store_true", help="show liblsl's own log (quiet by default)")
     sw.add_argument("--fault-at", type=float, default=0.5, help="seconds into the session for --fault (default 0.5)")
     sw.add_argument("--emg-lag-ms", type=float, default=0.0, help="publish each EMG sample this much later than its robot sample (stamps unchanged; default 0)")

@@ -13,8 +13,9 @@ posture, 0 MPa measured, EMG at the resting tone plus amplifier noise (distances
 ``trial-start`` marker (goal, k, subject) precedes each and ``session-end`` closes the session.
 
 The release: the wearer lets the ball go when its throw is done (`ThrowRun.done`); a
-fingertip tactile sensor, as in the paper's set-up, reports it ``release_delay_ms`` later
-(a ``release`` marker stamped when the sensor fires, at that tick), and once the ball's
+fingertip tactile sensor, as in the paper's set-up, reports it after the wearer's own
+``tactile_delay_ms`` (`ThrowRun.marker_tick`: the same delay as in the simulated study; a
+``release`` marker stamped when the sensor fires, at that tick), and once the ball's
 flight is known an ``outcome`` marker (scored, miss) follows. The arm then goes back to rest
 physically (`ReturnToRest`: the follow-through decays, a minimum-jerk path takes it to the
 rest posture, every sample's angle consistent with its velocity), and the measured PAM
@@ -64,9 +65,6 @@ class WearerStreamConfig:
     fault_at: float = 0.5
     emg_lag_ms: float = 0.0
     rest: float = 0.3
-    #: Fingertip sensor: from the ball leaving the hand to the release marker (ms). Assumption:
-    #: a tactile switch unloads within a few ms of the ball leaving (1-20 ms).
-    release_delay_ms: float = 5.0
     #: From the release back to the rest posture (s). Assumption: an unhurried return.
     return_s: float = 0.8
     stats: dict = field(default_factory=dict)
@@ -84,8 +82,6 @@ class WearerStreamer:
             raise ValueError("distances must not be empty")
         if not (math.isfinite(config.emg_lag_ms) and config.emg_lag_ms >= 0):
             raise ValueError(f"emg_lag_ms must be finite and >= 0, got {config.emg_lag_ms}")
-        if not (math.isfinite(config.release_delay_ms) and config.release_delay_ms >= 0):
-            raise ValueError(f"release_delay_ms must be finite and >= 0, got {config.release_delay_ms}")
         self.cfg = config
         self.wearer = wearer if wearer is not None else SimulatedSubject(seed=config.seed)
         self.log = log
@@ -233,10 +229,10 @@ class WearerStreamer:
                     publish(run.tick(command), g)
                 if self._stop:
                     break
-                # The ball has left (tick g): the fingertip sensor fires release_delay_ms later,
-                # while the arm follows through and returns to rest.
+                # The ball has left (tick g): the fingertip sensor fires the wearer's tactile
+                # delay later, while the arm follows through and returns to rest.
                 g_release = g
-                g_sensor = g_release + round(c.release_delay_ms)
+                g_sensor = g_release + (run.marker_tick - run.release_tick)
                 back = ReturnToRest(run.sample, rest.q, c.return_s)
                 rest.pressure = run.sample.pressure.copy()
                 nd = next(schedule_iter, None)

@@ -17,10 +17,13 @@ the method under study:
   predicts its arm through an internal model that does not expect the robot's torque, so its
   estimate lags the arm the robot moves and its release comes late. Scored at each bank distance: the robot alone must be
   able to throw, or the assisted conditions cannot show any assist.
-- ``harmful_assist``: the wearer throws at the middle distance (2 m) with a robot whose
-  policy feedback is sign-flipped (``u = u_plan - K (x - x_plan)``: it pushes the arm away
-  from the planned throw), clocked as in ``passive_wearer``, against the same throws without
-  assist. It must score lower than NA, or the study cannot detect a bad assist.
+- ``harmful_assist``: the wearer throws at the middle distance (2 m) with a robot that pushes
+  towards the wrong goal: the policy of the nearest bank goal (1 m), clocked as in
+  ``passive_wearer``, against the same throws without assist. It must score lower than NA, or
+  the study cannot detect a bad assist. ``sign_flipped`` (the 2 m policy with its feedback
+  sign-flipped, ``u = u_plan - K (x - x_plan)``) is reported beside it, a diagnostic: on a
+  fresh wearer it need not score lower, because even the right policy is one the wearer does
+  not expect (its internal model has no robot torque in it).
 - ``plans_converged``: the fraction of the wearer's plans over all the checks' throws that
   converged (`Solution.status`); a plan stopped by an iteration cap is noise the solver adds.
 
@@ -142,16 +145,27 @@ def passive_wearer(w: SimulatedSubject, goals, throws: int, statuses: list) -> d
     return out
 
 
-def harmful_assist(w: SimulatedSubject, d: float, throws: int, statuses: list) -> dict:
-    """Shoot rate at `d` without assist and with the sign-flipped policy feedback."""
-    policy = plan_throw(w.body, dataclasses.replace(w.task, distance=d), pam=w.robot.nominal_pams())
+def harmful_assist(w: SimulatedSubject, d: float, throws: int, statuses: list, wrong_goal: float) -> dict:
+    """Shoot rate and mean absolute miss at `d` without assist, with the policy planned for
+    `wrong_goal`, and with the policy for `d` with sign-flipped feedback."""
+    if wrong_goal == d:
+        raise ValueError(f"wrong_goal must differ from the throw's distance {d:g} m")
+    policy = lambda goal: plan_throw(w.body, dataclasses.replace(w.task, distance=goal), pam=w.robot.nominal_pams())  # noqa: E731
     snapshot = w.state()
     na = [_throw(w, d, k, statuses) for k in range(throws)]
     w.restore(snapshot)
-    harmful = [_clocked(w, d, k, policy, statuses, slack=False, sign=-1.0) for k in range(throws)]
+    wrong = policy(wrong_goal)
+    harmful = [_clocked(w, d, k, wrong, statuses, slack=False) for k in range(throws)]
     w.restore(snapshot)
-    miss = lambda trials: float(np.mean([abs(t.miss) for t in trials]))  # noqa: E731  (a diagnostic where NA is near the floor)
-    return {"na": _rate(na), "harmful": _rate(harmful), "distance": d, "na_abs_miss": miss(na), "harmful_abs_miss": miss(harmful)}
+    right = policy(d)
+    flipped = [_clocked(w, d, k, right, statuses, slack=False, sign=-1.0) for k in range(throws)]
+    w.restore(snapshot)
+    miss = lambda trials: float(np.mean([abs(t.miss) for t in trials]))  # noqa: E731
+    return {
+        "na": _rate(na), "harmful": _rate(harmful), "distance": d, "policy_goal": float(wrong_goal),
+        "na_abs_miss": miss(na), "harmful_abs_miss": miss(harmful),
+        "sign_flipped": _rate(flipped), "sign_flipped_abs_miss": miss(flipped),
+    }
 
 
 def check_harness(seed: int = 0, throws: int = THROWS, config: StudyConfig | None = None) -> dict:
@@ -163,8 +177,9 @@ def check_harness(seed: int = 0, throws: int = THROWS, config: StudyConfig | Non
         ``zero_pressure_equals_na`` (bool), ``zero_pressure_differed`` (field -> throws),
         ``passive_wearer`` (bank goal -> rate), ``passive_wearer_sensed_release`` (the same
         with the wearer's own release rule; a diagnostic), ``harmful_assist`` ({"na", "harmful",
-        "distance"}, and the mean absolute misses ``na_abs_miss``, ``harmful_abs_miss``: where
-        NA scores near 0 the rates cannot fall, the misses still grow), ``plans_converged`` (fraction), ``plans`` (count), ``passed`` (every
+        "distance", "policy_goal"}, the mean absolute misses ``na_abs_miss``,
+        ``harmful_abs_miss``, and the diagnostic ``sign_flipped`` robot's rate and
+        ``sign_flipped_abs_miss``), ``plans_converged`` (fraction), ``plans`` (count), ``passed`` (every
         check holds: equal, the robot alone scores at every bank goal, harmful < NA),
         ``seed``, ``throws``.
     """
@@ -178,7 +193,7 @@ def check_harness(seed: int = 0, throws: int = THROWS, config: StudyConfig | Non
     goals = (cfg.bank_goals[0], cfg.bank_goals[-1])
     passive = passive_wearer(check_wearer(dataclasses.replace(cfg, robot_error=0.0, release="clock")), goals, throws, statuses)
     sensed = passive_wearer(check_wearer(dataclasses.replace(cfg, robot_error=0.0, release="sensed")), goals, throws, statuses)
-    harm = harmful_assist(w, mid, throws, statuses)
+    harm = harmful_assist(w, mid, throws, statuses, wrong_goal=goals[0])
     converged = float(np.mean([s == "converged" for s in statuses]))
     return {
         "seed": cfg.seed,
