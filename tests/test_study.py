@@ -339,3 +339,30 @@ def test_population_over_root_seeds_pools_every_subject_and_keeps_each_seed(tiny
     assert set(data["per_seed"]) == {"0", "1"} and data["per_seed"]["0"]["shoot_rate"]["NA"] == tiny_study.stats()["shoot_rate"]["NA"]["pooled"]
     text = paths["report"].read_text()
     assert "Population run over 2 root seeds (0, 1)" in text and "cluster-aware" in text and "Method fallbacks" in text
+
+
+def test_population_estimation_counts_every_wearer_and_measures_the_untrained_goal(tiny_study, tmp_path):
+    """The per-wearer goal-estimation summary of a population: every wearer of every seed is
+    counted, order kept as each subject's own check says, and the paper variant's RMSE at the
+    goal it was not trained on (2 m) recomputed from the test estimates themselves."""
+    import dataclasses
+
+    from goalassist.study.analysis import estimation_population
+    from goalassist.study.report import write_population
+
+    other = StudyResult(config=dataclasses.replace(tiny_study.config, seed=1), subjects=tiny_study.subjects[::-1])
+    pop = estimation_population([tiny_study, other])
+    n = 2 * len(tiny_study.subjects)
+    checks = tiny_study.stats()["estimation"]
+    for v, s in pop["summary"].items():
+        assert s["wearers"] == n
+        assert s["ordered"] == 2 * sum(e["variants"][v]["ordered"] and not e["variants"][v].get("refusal") for e in checks)
+    d = np.asarray(tiny_study.config.distances)
+    j = int(np.flatnonzero(~np.isin(d, tiny_study.config.train_goals))[0])
+    first = tiny_study.subjects[0].estimation.variants["paper"].test_estimate
+    row = next(r for r in pop["wearers"] if r["variant"] == "paper" and r["seed"] == 0 and r["subject"] == tiny_study.subjects[0].subject)
+    assert np.isclose(row["rmse_untrained"], np.sqrt(np.nanmean((first[j] - d[j]) ** 2)))
+    paths = write_population([tiny_study, other], tmp_path)
+    assert paths["figure"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "## Goal estimation per wearer" in paths["report"].read_text()
+    assert set(json.loads(paths["json"].read_text())["estimation"]) == set(pop["summary"])

@@ -266,3 +266,46 @@ def _analyse(result) -> dict:
         "summary": summary(result, rates, mvc),
         "plan_status": plan_status_counts(result),
     }
+
+
+def estimation_population(results) -> dict:
+    """Per-wearer goal estimation over every subject of every study in `results`, and its
+    population summary per estimator variant.
+
+    For each wearer and variant: whether the mean estimates of the A test throws keep the
+    goals' order, the RMSE at the goals the variant was trained on and at the others (for a
+    variant trained on every goal, the hold-one-goal-out RMSE stands for the untrained ones),
+    the chosen latency and the spread (within-wearer SD of the estimate, averaged over
+    goals). The summary gives counts and the median with its interquartile range across
+    wearers; untrained variants (a method fallback) count as not ordered and stay NaN.
+    """
+    from .estimation import variant_goals
+
+    rows = []
+    for r in results:
+        cfg = r.config
+        distances = np.asarray(cfg.distances, float)
+        for e in estimation_checks(r):
+            hold = {h["goal"]: h["rmse"] for h in e["holdout"]}
+            for v, x in e["variants"].items():
+                trained = np.isin(distances, variant_goals(v, cfg))
+                rmse = np.asarray(x["rmse"], float)
+                untrained = rmse[~trained] if (~trained).any() else np.array([hold.get(float(d), np.nan) for d in distances])
+                rows.append({
+                    "seed": cfg.seed, "subject": e["subject"], "variant": v, "trained": not x.get("refusal"),
+                    "ordered": bool(x["ordered"]) and not x.get("refusal"),
+                    "rmse_trained": float(np.nanmean(rmse[trained])) if np.isfinite(rmse[trained]).any() else float("nan"),
+                    "rmse_untrained": float(np.nanmean(untrained)) if np.isfinite(untrained).any() else float("nan"),
+                    "latency_ms": float(x["latency_ms"]) if x["latency_ms"] is not None else float("nan"),
+                    "spread": float(np.nanmean(x["sd"])) if np.isfinite(np.asarray(x["sd"], float)).any() else float("nan"),
+                    "mean": [float(m) for m in x["mean"]],
+                })
+    summary = {}
+    for v in dict.fromkeys(row["variant"] for row in rows):
+        mine = [row for row in rows if row["variant"] == v]
+        summary[v] = {"wearers": len(mine), "ordered": sum(row["ordered"] for row in mine), "trained": sum(row["trained"] for row in mine)}
+        for key in ("rmse_trained", "rmse_untrained", "latency_ms", "spread"):
+            x = np.array([row[key] for row in mine], float)
+            x = x[np.isfinite(x)]
+            summary[v][key] = {"median": float(np.median(x)), "q1": float(np.percentile(x, 25)), "q3": float(np.percentile(x, 75))} if x.size else None
+    return {"wearers": rows, "summary": summary}

@@ -351,4 +351,44 @@ def all_figures(result: StudyResult) -> dict:
         }
 
 
-__all__ = ["all_figures", "plot_blend_vs_optimal", "plot_goal_features", "plot_learning", "plot_mvc", "plot_policy_states", "plot_shoot_rate"]
+
+
+def plot_estimation_population(population: dict, distances, ax=None) -> Figure:
+    """Goal estimates of every wearer, one panel per estimator variant: each wearer's mean
+    estimate of its A test throws against the goal (thin lines; grey where the order of the
+    goals is not kept) and the median over wearers (thick).
+
+    Parameters
+    ----------
+    population : dict
+        `goalassist.study.analysis.estimation_population` of the studies.
+    distances : sequence of float
+        The test goals (m).
+    ax : None or array of Axes, one per variant
+    """
+    variants = list(population["summary"])
+    fig, axes = _axes(ax, (1, len(variants)), (3.6 * len(variants) + 0.6, 3.9), sharey=True)
+    axes = np.atleast_1d(axes).ravel()
+    d = np.asarray(distances, float)
+    lo, hi = d.min() - 0.4, d.max() + 0.4
+    for a, v in zip(axes, variants):
+        rows = [row for row in population["wearers"] if row["variant"] == v]
+        color, marker = VARIANT_STYLE.get(v, ("tab:blue", "o"))
+        a.plot([lo, hi], [lo, hi], color="0.6", linestyle="--", linewidth=1, label="estimate = goal")
+        for row in rows:
+            a.plot(d, row["mean"], color=color if row["ordered"] else "0.65", linewidth=0.7, alpha=0.6)
+        means = np.array([row["mean"] for row in rows], float)
+        if means.size and np.isfinite(means).any():
+            a.plot(d, np.nanmedian(means, axis=0), marker=marker, color=color, linewidth=2.5, label="median over wearers")
+        s = population["summary"][v]
+        a.set_title(f"{v}: order kept in {s['ordered']} of {s['wearers']}", fontsize=10)
+        a.set_xticks(d)
+        a.set_xlim(lo, hi)
+        a.set_xlabel(r"goal $y$ (m)")
+        a.grid(True, alpha=0.3)
+    axes[0].set_ylabel(r"mean goal estimate $\hat{y}$ (m)")
+    axes[0].legend(loc="upper left", fontsize="x-small")
+    return _finish(fig, axes, ax is None, "Goal estimation per wearer (SIMULATED; thin: one wearer, grey: order not kept)", legend=False)
+
+
+__all__ = ["all_figures", "plot_blend_vs_optimal", "plot_estimation_population", "plot_goal_features", "plot_learning", "plot_mvc", "plot_policy_states", "plot_shoot_rate"]

@@ -92,11 +92,7 @@ def write_report(result: StudyResult, out, *, elapsed: float | None = None, bank
     elif run_file.is_file():
         elapsed = json.loads(run_file.read_text()).get("elapsed_s")
     for name, fig in figures.all_figures(result).items():
-        path = out / FIGURES[name]
-        tmp = path.with_name(f".{path.name}.tmp.png")
-        fig.savefig(tmp, dpi=dpi, metadata={"Software": None})
-        os.replace(tmp, path)
-        paths[name] = path
+        paths[name] = _save_figure(fig, out / FIGURES[name], dpi)
     bank_names = []
     if banks and result.bank_files:
         (out / "banks").mkdir(exist_ok=True)
@@ -108,6 +104,14 @@ def write_report(result: StudyResult, out, *, elapsed: float | None = None, bank
         bank_names = sorted(p.name for p in (out / "banks").glob("*.gab"))
     paths["report"] = write_atomic(out / "report.md", render_report(result, elapsed=elapsed, bank_files=bank_names))
     return paths
+
+
+def _save_figure(fig, path: Path, dpi: int) -> Path:
+    """`fig` as a PNG at `path`, written atomically (no date stamp, so reruns are identical)."""
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp, dpi=dpi, metadata={"Software": None})
+    os.replace(tmp, path)
+    return path
 
 
 # --- formatting -------------------------------------------------------------------------------
@@ -387,10 +391,11 @@ def _findings_section(L, result, st) -> None:
 
 
 def write_population(results, out, *, elapsed: float | None = None) -> dict:
-    """``pooled.json`` and ``pooled.md`` of one study per root seed: the shoot rates pooled
-    over every subject of every seed (cluster bootstrap over subjects, seeded from the
-    first root seed) and per seed, the %MVC ratios and the method fallbacks."""
-    from .analysis import pooled_rates
+    """``pooled.json``, ``pooled.md`` and ``estimation_population.png`` of one study per root
+    seed: the shoot rates pooled over every subject of every seed (cluster bootstrap over
+    subjects, seeded from the first root seed) and per seed, the %MVC ratios, the method
+    fallbacks, and the goal estimation of every wearer (`estimation_population`)."""
+    from .analysis import estimation_population, pooled_rates
 
     out = Path(out)
     cfg = results[0].config
@@ -409,6 +414,8 @@ def write_population(results, out, *, elapsed: float | None = None) -> dict:
     mvc_rows = {c: [row for r in results for row in r.stats()["mvc_tests"][c]] for c in ("NR",) + BANKS}
     data["mvc_ratio"] = {c: float(np.mean([row["mean"] / row["mean_na"] for row in rows])) for c, rows in mvc_rows.items()}
     data["fallbacks"] = sum(len(r.fallbacks) for r in results)
+    population = estimation_population(results)
+    data["estimation"] = population["summary"]
     if elapsed is not None:
         data["elapsed_s"] = round(float(elapsed), 1)
     L: list[str] = []
@@ -431,14 +438,35 @@ def write_population(results, out, *, elapsed: float | None = None) -> dict:
     add(f"Method fallbacks (controller at 0 MPa; the subjects stay in the analysis): {data['fallbacks']} in all; "
         + "; ".join(f"seed {sd}: {len(v['fallbacks'])}" + (" (" + ", ".join(f"{e['subject']} {e['what']}" for e in v["fallbacks"]) + ")" if v["fallbacks"] else "") for sd, v in data["per_seed"].items()) + ".")
     add("")
+    _population_estimation_section(L, population, cfg)
     if elapsed is not None:
         add(f"Wall time {elapsed:.0f} s.")
         add("")
+    out.mkdir(parents=True, exist_ok=True)
+    figure = _save_figure(figures.plot_estimation_population(population, cfg.distances), out / "estimation_population.png", 120)
     return {
+        "figure": figure,
         "data": data,
         "json": write_atomic(out / "pooled.json", json.dumps(_plain(data), indent=1, allow_nan=False) + "\n"),
         "report": write_atomic(out / "pooled.md", "\n".join(L)),
     }
+
+
+def _iqr(s) -> str:
+    return "n/a" if s is None else f"{_f(s['median'])} ({_f(s['q1'])}-{_f(s['q3'])})"
+
+
+def _population_estimation_section(L, population, cfg) -> None:
+    add = L.append
+    add("## Goal estimation per wearer")
+    add("")
+    add("Every wearer of every seed, per estimator variant: in how many the mean estimates of the A test throws keep the goals' "
+        "order, and across wearers the median (interquartile range) of the RMSE at the goals the variant was trained on, at the "
+        "others (`paper`: " + ", ".join(f"{d:g}" for d in cfg.distances if d not in cfg.train_goals) + " m; variants trained on every "
+        "goal: hold-one-goal-out), the chosen latency and the within-wearer SD of the estimate (`estimation_population.png`).")
+    add("")
+    rows = [[v, f"{s['ordered']} / {s['wearers']}", f"{s['trained']} / {s['wearers']}", _iqr(s["rmse_trained"]), _iqr(s["rmse_untrained"]), _iqr(s["latency_ms"]), _iqr(s["spread"])] for v, s in population["summary"].items()]
+    L.extend(_table(["variant", "order kept", "trained", "RMSE trained goals (m)", "RMSE untrained goals (m)", "latency (ms)", "spread (SD, m)"], rows))
 
 
 def _plain(x):
