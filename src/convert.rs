@@ -63,6 +63,18 @@ pub fn trajectory<const D: usize>(obj: &Bound<'_, PyAny>, name: &str, rows: usiz
     Ok(v.chunks_exact(D).map(SVector::from_row_slice).collect())
 }
 
+/// The rows of a `(T, D)` array of any `T`, all finite.
+pub fn rows<const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<SVector<f64, D>>> {
+    let n = array(obj, name)?.shape().first().copied().unwrap_or(0);
+    trajectory::<D>(obj, name, n)
+}
+
+/// The matrices of a `(T, R, C)` array of any `T` (C order), all finite.
+pub fn any_matrices<const R: usize, const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<SMatrix<f64, R, C>>> {
+    let n = array(obj, name)?.shape().first().copied().unwrap_or(0);
+    matrices::<R, C>(obj, name, n)
+}
+
 /// A weight: `None` is zero, a scalar `s` is `s I`, a vector is a diagonal, a matrix is itself.
 pub fn weight<const N: usize>(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<SMatrix<f64, N, N>> {
     let Some(obj) = obj else { return Ok(SMatrix::zeros()) };

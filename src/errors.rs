@@ -25,6 +25,12 @@ impl<T> PyResultExt<T> for Result<T, lbc::Error> {
     }
 }
 
+impl<T> PyResultExt<T> for Result<T, wearer::Error> {
+    fn py(self) -> PyResult<T> {
+        self.map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+}
+
 impl<T> PyResultExt<T> for Result<T, lbc::bank_io::BankFileError> {
     fn py(self) -> PyResult<T> {
         self.map_err(|e| PolicyFileError::new_err(e.to_string()))

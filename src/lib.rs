@@ -1,4 +1,4 @@
-//! `goalassist._core`: thin pyo3 bindings over the pure crates `ilqr` and `lbc`.
+//! `goalassist._core`: thin pyo3 bindings over the pure crates `ilqr`, `lbc` and `wearer`.
 //! Each file converts one concept; logic lives in the crates.
 
 mod blend;
@@ -10,6 +10,7 @@ mod errors;
 mod models;
 mod solve;
 mod solver;
+mod wearer_throw;
 
 use pyo3::prelude::*;
 
@@ -30,6 +31,8 @@ mod _core {
     use crate::solve::solve;
     #[pymodule_export]
     use crate::solver::{solve_many, PySolver};
+    #[pymodule_export]
+    use crate::wearer_throw::PyWearerThrow;
 
     /// The documented size and duration limits, for callers that check before calling.
     #[pymodule_init]

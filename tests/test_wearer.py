@@ -115,11 +115,13 @@ def test_no_correction_before_the_sensory_and_electromechanical_delays():
         t0 = 100
         for i in range(t0 + 120):
             if kick and i == t0:
-                run._x[2] += 1.0  # a torque pulse's effect: 1 rad/s at the shoulder, sensed from tick t0 + 1
+                x = run._x
+                x[2] += 1.0  # a torque pulse's effect: 1 rad/s at the shoulder, sensed from tick t0 + 1
+                run._x = x
             run.tick(np.zeros(2))
         runs.append(run)
-    issued = [r._intended[w.n_emd : w.n_emd + t0 + 120] for r in runs]  # by issue tick
-    acting = [r._actual[: t0 + 120] for r in runs]
+    issued = [r._records()["intended"][w.n_emd : w.n_emd + t0 + 120] for r in runs]  # by issue tick
+    acting = [r._records()["actual"][: t0 + 120] for r in runs]
     first_issued = np.argmax(np.any(issued[0] != issued[1], axis=1))
     first_acting = np.argmax(np.any(np.abs(acting[0] - acting[1]) > 0, axis=1))
     assert first_issued == t0 + 1 + w.n_proprio
@@ -137,7 +139,7 @@ def test_nothing_in_the_wearers_control_reads_the_robots_command(subject):
             run.tick(u)
         runs.append(run)
     n_p, n_emd = subject.n_proprio, subject.n_emd
-    a, b = (r._intended[n_emd : n_emd + 60] for r in runs)
+    a, b = (r._records()["intended"][n_emd : n_emd + 60] for r in runs)
     assert np.array_equal(a[:n_p], b[:n_p])
 
 

@@ -50,9 +50,10 @@ def test_commands_are_made_safe_before_they_reach_the_plant(wearer):
     run = wearer.start_throw(1.0, 0)
     for u in ([np.nan, np.inf], [5.0, -3.0], [1e300, -1e300]):
         run.tick(u)
-    assert np.all((run._pressure_ref >= 0) & (run._pressure_ref <= PRESSURE_MAX))
-    assert run._pressure_ref[0].tolist() == [0.0, 0.0]
-    assert run._pressure_ref[1].tolist() == [PRESSURE_MAX, 0.0]
+    applied = run._records()["pressure_ref"]
+    assert np.all((applied >= 0) & (applied <= PRESSURE_MAX))
+    assert applied[0].tolist() == [0.0, 0.0]
+    assert applied[1].tolist() == [PRESSURE_MAX, 0.0]
     with pytest.raises(ValueError, match="command"):
         run.tick([0.1, 0.2, 0.3])
 

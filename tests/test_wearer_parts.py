@@ -10,7 +10,7 @@ import goalassist as ga
 from goalassist.wearer import electrodes
 from goalassist.wearer.learning import AimCorrector, TwoRateLearner
 from goalassist.wearer.parameters import PARAMETERS, WearerParams, check, force_cv, markdown_table
-from goalassist.wearer.sensing import MODEL_ACCELERATION_SD, DelayedEstimator, DelayLine, EfferenceCopy
+from reference.wearer_tick import MODEL_ACCELERATION_SD, DelayedEstimator, DelayLine, EfferenceCopy
 
 # --- parameters -------------------------------------------------------------------------------
 
@@ -48,7 +48,7 @@ def test_force_cv_is_the_discrete_filter_gain():
     assert force_cv(1.0, 1e-3 / c) == pytest.approx(y.std(), rel=0.02)
 
 
-# --- sensing ------------------------------------------------------------------------------------
+# --- sensing (the numpy reference of the core's tick, tests/reference/wearer_tick.py) ----------
 
 
 def test_delay_line_gives_back_what_was_pushed_delay_ticks_ago():

@@ -25,7 +25,9 @@ def _run(w, d, k, hold_back=False):
     run = w.start_throw(d, k)
     while not run.done:
         if hold_back and run._i >= run.n_hold:
-            run._x[2:4] = 0.0  # the arm is held where it is: it never gets to the release point
+            x = run._x
+            x[2:4] = 0.0  # the arm is held where it is: it never gets to the release point
+            run._x = x
         run.tick(np.zeros(2))
     return run, run.finish(learn=False)
 

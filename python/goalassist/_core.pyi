@@ -50,6 +50,7 @@ __all__ = [
     "Solver",
     "TwoLinkArm",
     "WeightMap",
+    "WearerThrow",
     "bank_metadata",
     "hand_jacobian",
     "hand_position",
@@ -443,6 +444,69 @@ class EmgEnvelope:
     def state(self) -> tuple[_Array, _Array]: ...
     @state.setter
     def state(self, value: tuple[ArrayLike, ArrayLike]) -> None: ...
+
+@final
+class WearerThrow:
+    """One throw of the simulated wearer, one 1 ms tick at a time: delayed noisy senses, the
+    lagged extended Kalman filter on its internal model, the plan's feedback, motor noise, EMG
+    and the release rule. Every random draw is an argument."""
+
+    def __new__(
+        cls,
+        plant: MuscleArm | MuscleArmPam,
+        rest_model: MuscleArm,
+        moving_model: MuscleArm,
+        *,
+        onset: int,
+        x0: ArrayLike,
+        u_hold: ArrayLike,
+        dt: float,
+        emd: int,
+        proprio_delay: int,
+        vision_delay: int,
+        angle_noise: float,
+        velocity_noise: float,
+        vision_noise: float,
+        noise_scale: float,
+        noise_constant: float,
+        lengths: tuple[float, float],
+        release_point: ArrayLike | None,
+        release_direction: ArrayLike | None,
+        jitter: int,
+        latest: int,
+        u_ref: ArrayLike,
+        x_ref: ArrayLike,
+        gains: ArrayLike,
+        extra: ArrayLike,
+        slack_tone: float | None,
+        mixing: ArrayLike,
+        emg_gain: ArrayLike,
+        emg_shape: float,
+        xi: ArrayLike,
+        proprio_noise: ArrayLike,
+        vision_draws: ArrayLike,
+        carrier: ArrayLike,
+        sensor: ArrayLike,
+        pressure_noise: ArrayLike,
+    ) -> Self: ...
+    def tick(self, command: ArrayLike) -> tuple[_Array, _Array, _Array, _Array]: ...
+    def run_vented(self) -> None: ...
+    def sample(self) -> tuple[_Array, _Array, _Array, _Array]: ...
+    def records(self) -> tuple[_Array, _Array, _Array, _Array, _Array, _Array, _Array, _Array]: ...
+    @property
+    def done(self) -> bool: ...
+    @property
+    def i(self) -> int: ...
+    @property
+    def release_tick(self) -> int: ...
+    @property
+    def trigger_tick(self) -> int | None: ...
+    @property
+    def release_by(self) -> str: ...
+    @property
+    def state(self) -> _Array: ...
+    @state.setter
+    def state(self, value: ArrayLike) -> None: ...
 
 def bank_metadata(data: bytes) -> str: ...
 def hand_position(lengths: tuple[float, float], q: ArrayLike) -> _Array: ...

@@ -1,9 +1,10 @@
 """The simulated wearer: muscles, late and noisy senses, an internal model that learns.
 
-Modules: `parameters` (the table of every parameter with its range and source), `sensing`
-(delay lines and the delayed Kalman estimate), `learning` (two-rate adaptation of the robot
-belief, aim correction), `electrodes` (EMG from muscle excitations), `subject` (the wearer and
-its tick-by-tick throw).
+Modules: `parameters` (the table of every parameter with its range and source), `learning`
+(two-rate adaptation of the robot belief, aim correction), `electrodes` (EMG from muscle
+excitations), `subject` (the wearer and its tick-by-tick throw). The tick itself (delay lines,
+the delayed Kalman estimate, feedback, motor noise, EMG, release) runs in the Rust core,
+`goalassist._core.WearerThrow` (crate ``wearer``).
 """
 
 from .parameters import PARAMETERS, ParameterSpec, WearerParams

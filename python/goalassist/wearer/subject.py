@@ -27,7 +27,7 @@ co-contract by ``cocontraction`` (a hypothesis with a parameter; 0 switches it o
 which the command will act, ``i + emd``, with ``x_hat`` its estimate of the state at that
 tick: an extended Kalman filter on **delayed, noisy** proprioception (and, in still postures,
 vision), rolled forward through the internal model with the efference copy of the commands
-already sent (`sensing`). Nothing in the wearer's control reads the true current state or the
+already sent (the Rust core's `WearerThrow`; equations in ``docs/wearer.rst``). Nothing in the wearer's control reads the true current state or the
 robot's commands.
 
 *Release.* The wearer lets go when its own estimate says the hand has reached the planned
@@ -73,7 +73,7 @@ import numpy as np
 from scipy import linalg, optimize
 
 from .. import _validation as v
-from .._core import MuscleArmPam
+from .._core import MuscleArmPam, WearerThrow
 from ..emg import EMG_RATE, CausalEnvelope, mvc_amplitude, percent_mvc
 from ..planning import Cost, MotorNoise, ThrowWeights, solve
 from ..subject import ExoskeletonLinks, Subject
@@ -83,7 +83,6 @@ from . import electrodes
 from .learning import AimCorrector, TwoRateLearner, prediction_error_step
 from .parameters import PARAMETERS, WearerParams
 from .robot import RobotSpec, pressure_noise
-from .sensing import DelayedEstimator, DelayLine, EfferenceCopy, expected_excitation
 
 CHANNELS = electrodes.CHANNELS
 MUSCLES = electrodes.ELECTRODE_MUSCLES
@@ -125,7 +124,6 @@ LATEST_RELEASE_MS = 200.0
 #: Posture regulator weights (joint angle, velocity; activations; excitations).
 HOLD_WEIGHTS = (1e4, 30.0, 1.0, 1.0)
 _PARAMS, _TRIALS, _MVC, _ROBOT = 0, 1, 2, 3  # spawn keys of the random streams
-_VENT = np.zeros(2)
 _NQ, _NA = 4, 6  # joint states, muscles
 
 
@@ -511,8 +509,7 @@ class SimulatedSubject:
             condition = "A"
         run = self.start_throw(distance, k, session=session, robot=robot, condition=condition, slack=slack)
         if assist is None:
-            while not run.done:
-                run.tick(_VENT)
+            run._run_vented()
             return run.finish(learn=learn)
         if callable(getattr(assist, "reset", None)):
             assist.reset()
@@ -565,7 +562,7 @@ class SimulatedSubject:
             theta = np.clip(self._learner.value, *BELIEF_BOUNDS)
             p = self.params
             sd = np.array([max(p.angle_noise, 1e-3)] * 2 + [max(p.velocity_noise, 1e-2)] * 2)
-            obs = prediction_error_step(self._believed_model, theta, x[0], run._expected[ticks][:-1], x[1:], self.dt, sd, BELIEF_BOUNDS)
+            obs = prediction_error_step(self._believed_model, theta, x[0], run._records()["expected"][ticks][:-1], x[1:], self.dt, sd, BELIEF_BOUNDS)
             self._learner.update(obs - theta)
             entry["identified"] = obs.tolist()
         entry.update(self.belief)
@@ -612,26 +609,23 @@ class ThrowRun:
         # (up to `n_max`, the guard) or earlier, when its estimate says the hand is there.
         self.plan_release_tick = self.n_hold + horizon
         self.n_max = self.plan_release_tick + (w.n_latest if w.release == "sensed" else 0)
-        self.release_tick = self.n_max  # until the wearer decides
-        self.release_by = "clock" if w.release == "clock" else "latest"
-        self.trigger_tick = None
         n_prep = min(self.n_hold, round(p.preparation_ms * 1e-3 / dt))
 
         # Reference, feedforward and gains for every tick a command can act at.
         n_emd = w.n_emd
         n_ref = self.n_max + n_emd + 1
-        self._u_ref = np.tile(sol.u[-1], (n_ref, 1))
-        self._x_ref = np.tile(sol.x[-1], (n_ref, 1))
-        self._gains = np.tile(sol.K[-1], (n_ref, 1, 1))
-        self._u_ref[: self.n_hold] = u_hold
-        self._x_ref[: self.n_hold] = x_hold
-        self._gains[: self.n_hold] = hold_gains
-        self._u_ref[self.n_hold : self.plan_release_tick] = sol.u
-        self._x_ref[self.n_hold : self.plan_release_tick] = sol.x[:-1]
-        self._gains[self.n_hold : self.plan_release_tick] = sol.K
+        u_ref = np.tile(sol.u[-1], (n_ref, 1))
+        x_ref = np.tile(sol.x[-1], (n_ref, 1))
+        gains = np.tile(sol.K[-1], (n_ref, 1, 1))
+        u_ref[: self.n_hold] = u_hold
+        x_ref[: self.n_hold] = x_hold
+        gains[: self.n_hold] = hold_gains
+        u_ref[self.n_hold : self.plan_release_tick] = sol.u
+        x_ref[self.n_hold : self.plan_release_tick] = sol.x[:-1]
+        gains[self.n_hold : self.plan_release_tick] = sol.K
         # Where the plan lets go: the hand's position and velocity at its release state.
-        self._release_point = hand_position(w.body, sol.x[-1, :2])
-        self._release_direction = hand_jacobian(w.body, sol.x[-1, :2]) @ sol.x[-1, 2:4]
+        release_point = hand_position(w.body, sol.x[-1, :2])
+        release_direction = hand_jacobian(w.body, sol.x[-1, :2]) @ sol.x[-1, 2:4]
         ramp = np.zeros(n_ref)
         if n_prep > 0:
             start = self.n_hold - n_prep
@@ -639,67 +633,70 @@ class ThrowRun:
         ramp[self.n_hold :] = 1.0
         # Co-contraction on every muscle from the preparation on; the resting tone under the plan
         # (the hold excitations already hold it).
-        self._extra = p.cocontraction * ramp + p.tone * (np.arange(n_ref) >= self.n_hold)
+        extra = p.cocontraction * ramp + p.tone * (np.arange(n_ref) >= self.n_hold)
 
         # Noise draws (fixed order): motor, sensors, EMG, the seen miss, the release timing.
         n_max = self.n_max
-        self._xi = rng.standard_normal((n_ref, _NA))
-        self._proprio_noise = rng.standard_normal((n_max + 1, 4)) * np.array([p.angle_noise] * 2 + [p.velocity_noise] * 2)
-        self._vision_noise = rng.standard_normal((n_max + 1, 2)) * p.vision_noise
+        xi = rng.standard_normal((n_ref, _NA))
+        proprio_noise = rng.standard_normal((n_max + 1, 4)) * np.array([p.angle_noise] * 2 + [p.velocity_noise] * 2)
+        vision_noise = rng.standard_normal((n_max + 1, 2)) * p.vision_noise
         n_emg = 2 * n_max + 1
-        self._carrier = electrodes.carrier(rng, n_emg, EMG_RATE)
-        self._sensor = p.sensor_noise * rng.standard_normal((n_emg, len(CHANNELS)))
+        carrier = electrodes.carrier(rng, n_emg, EMG_RATE)
+        sensor = p.sensor_noise * rng.standard_normal((n_emg, len(CHANNELS)))
         self._seen_miss_noise = p.vision_noise * rng.standard_normal()
         self.release_jitter = round(p.release_jitter_ms * 1e-3 / dt * rng.standard_normal())  # ticks
+        # The pressure sensors' errors over the throw (own stream, per throw).
+        pressure_key = (_ROBOT, int(self.session), int(round(self.distance * 1e6)), int(self.k))
+        pressure = pressure_noise(w.robot_built.pressure_noise, np.random.default_rng(np.random.SeedSequence(w.seed, spawn_key=pressure_key)), n_max + 1)
 
-        # Commands: `intended[s]` (the efference copy) and `actual[s]` (with noise) act during
-        # tick s; before the recording the wearer was holding.
-        # `expected[s]`: the mean drive of the command, what the internal model predicts with.
-        self._intended = np.zeros((n_ref, _NA))
-        self._expected = np.zeros((n_ref, _NA))
-        self._actual = np.zeros((n_ref, _NA))
-        hold_u = u_hold
-        self._intended[:n_emd] = hold_u
-        self._expected[:n_emd] = expected_excitation(hold_u, self._motor_sd(hold_u))
-        self._actual[:n_emd] = self._noisy(hold_u, self._xi[:n_emd])
-        self._issued = np.zeros((n_max + 1, _NA))  # actual command issued at tick i (EMG)
-
+        # The true state: the hold, its activations at the hold's excitations; no pressure yet.
         x_true = np.concatenate([x_hold, np.zeros(4)]) if robot else x_hold.copy()
-        x_true[_NQ : _NQ + _NA] = hold_u
-        self._x = x_true
-        self._plant = w.plant if robot else w.plant_alone
-        q0 = x_hold[:2]
-        self._proprio = DelayLine(w.n_proprio, x_hold[:_NQ])
-        self._vision = DelayLine(w.n_vision, hand_position(w.body, q0))
-        hand = lambda q: (hand_position(w.body, q), hand_jacobian(w.body, q))  # noqa: E731
-        # The estimate runs d_p ticks behind, on the efference copy (the hold before tick 0).
-        self._estimator = DelayedEstimator(
-            at_rest, np.concatenate([x_hold[:_NQ], self._expected[0]]), dt, EfferenceCopy(self._expected), start_tick=-w.n_proprio - 1,
-            later=(self.n_hold, model),
-            angle_noise=max(p.angle_noise, 1e-4), velocity_noise=max(p.velocity_noise, 1e-3), motor_sd=self._motor_sd,
-            hand=hand, vision_noise=max(p.vision_noise, 1e-3), vision_lag=w.n_vision - w.n_proprio,
-        )
-
-        self._xs = np.empty((n_max + 1, self._x.shape[0]))
-        self.sensed = np.empty((n_max + 1, 4))
-        self.estimates = np.empty((n_max + 1, _NQ + _NA))
-        self._raw = np.empty((n_emg, len(CHANNELS)))
-        self._pressure_ref = np.zeros((n_max + 1, 2))
-        self._i = 0
+        x_true[_NQ : _NQ + _NA] = u_hold
+        sensed_release = w.release == "sensed"
+        self._engine = self._start(dict(
+            plant=w.plant if robot else w.plant_alone, rest_model=at_rest, moving_model=model, onset=self.n_hold,
+            x0=x_true, u_hold=u_hold, dt=dt, emd=n_emd, proprio_delay=w.n_proprio, vision_delay=w.n_vision,
+            # The noise the estimator assumes has a floor: a wearer never trusts a sense completely.
+            angle_noise=max(p.angle_noise, 1e-4), velocity_noise=max(p.velocity_noise, 1e-3), vision_noise=max(p.vision_noise, 1e-3),
+            noise_scale=p.noise_scale, noise_constant=p.noise_constant, lengths=(w.body.upper_arm_length, w.body.link2_length),
+            release_point=release_point if sensed_release else None, release_direction=release_direction if sensed_release else None,
+            jitter=self.release_jitter, latest=n_max, u_ref=u_ref, x_ref=x_ref, gains=gains, extra=extra,
+            slack_tone=p.tone if slack else None, mixing=w.mixing, emg_gain=w.emg_gain, emg_shape=p.emg_shape,
+            xi=xi, proprio_noise=proprio_noise, vision_draws=vision_noise, carrier=carrier, sensor=sensor,
+            pressure_noise=pressure if robot else np.zeros((n_max + 1, 2)),
+        ))
         self._trial = None
-        self.sample = self._arrive()
+        self.sample = self._sample(self._engine.sample())
 
-    def _motor_sd(self, u) -> np.ndarray:
-        p = self._w.params
-        return p.noise_scale * np.abs(u) + p.noise_constant
+    @staticmethod
+    def _start(setup: dict):
+        """The tick engine of the throw (`goalassist._core.WearerThrow`)."""
+        return WearerThrow(**setup)
 
-    def _noisy(self, u, xi) -> np.ndarray:
-        return np.clip(u + self._motor_sd(u) * xi, 0.0, 1.0)
+    def _sample(self, parts) -> WearerSample:
+        emg, q, qd, pressure = parts
+        return WearerSample(t=self._engine.i * self._w.dt, emg=emg, q=q, qd=qd, pressure=pressure)
 
     @property
     def done(self) -> bool:
         """The ball is released: no more ticks."""
-        return self._i == self.release_tick
+        return self._engine.done
+
+    @property
+    def release_tick(self) -> int:
+        """The tick of the release (final once `done`; the latest-release guard until the
+        wearer decides)."""
+        return self._engine.release_tick
+
+    @property
+    def trigger_tick(self) -> int | None:
+        """The tick at which the sensed rule let go (None if it did not)."""
+        return self._engine.trigger_tick
+
+    @property
+    def release_by(self) -> str:
+        """``"trigger"`` (the sensed rule), ``"latest"`` (the guard) or ``"clock"``."""
+        return self._engine.release_by
 
     @property
     def n_ticks(self) -> int:
@@ -712,49 +709,25 @@ class ThrowRun:
         the release plus the sensor's delay (final once `done`; past the trial's last tick)."""
         return self.release_tick + self._w.n_tactile
 
-    def _release_rule(self, i: int, j: int, x_hat: np.ndarray) -> None:
-        """Let go once the hand predicted for tick `j` has passed the plane through the planned
-        release point normal to the planned release velocity; the ball leaves `jitter` ticks
-        after `j`, never before the next tick, never after the guard."""
-        if self._w.release != "sensed" or self.trigger_tick is not None or j <= self.n_hold:
-            return
-        if (hand_position(self._w.body, x_hat[:2]) - self._release_point) @ self._release_direction >= 0:
-            self.trigger_tick = j
-            self.release_tick = min(max(j + self.release_jitter, i + 1), self.n_max)
-            self.release_by = "trigger"
+    @property
+    def _i(self) -> int:
+        return self._engine.i
 
-    def _arrive(self) -> WearerSample:
-        """The wearer's part of the current tick: sense, estimate, command, and its EMG."""
-        w, i, x = self._w, self._i, self._x
-        self._xs[i] = x
-        # Senses: the true joint state with noise goes into the delay lines.
-        y = x[:_NQ] + self._proprio_noise[i]
-        self.sensed[i] = y
-        self._proprio.push(y)
-        self._vision.push(hand_position(w.body, x[:2]) + self._vision_noise[i])
-        self._estimator.update(self._proprio.delayed(), self._vision.delayed())
-        self.estimates[i] = self._estimator.x  # of tick i - d_p
-        # The command issued now acts at tick j = i + emd, from the state estimated for then.
-        j = i + w.n_emd
-        x_hat = self._estimator.predict(j)
-        if i < self.release_tick:
-            self._release_rule(i, j, x_hat)
-        if self.slack and j >= self.n_hold:
-            u = np.full(_NA, w.params.tone)  # passive: resting tone, no drive, no feedback
-        else:
-            u = np.clip(self._u_ref[j] + self._gains[j] @ (x_hat - self._x_ref[j]) + self._extra[j], 0.0, 1.0)
-        self._intended[j] = u
-        self._expected[j] = expected_excitation(u, self._motor_sd(u))
-        self._actual[j] = self._noisy(u, self._xi[j])
-        self._issued[i] = self._actual[j]
-        rows = np.arange(max(0, 2 * i - 1), 2 * i + 1)
-        emg = w._emg(self._issued[rows // 2], self._carrier[rows], self._sensor[rows])
-        self._raw[rows] = emg
-        if i == 0:  # the pressure sensors' errors over the throw (own stream, per throw)
-            key = (_ROBOT, int(self.session), int(round(self.distance * 1e6)), int(self.k))
-            self._pressure_noise = pressure_noise(w.robot_built.pressure_noise, np.random.default_rng(np.random.SeedSequence(w.seed, spawn_key=key)), self.n_ticks + 1)
-        pressure = x[_NQ + _NA : _NQ + _NA + 2] + self._pressure_noise[i] if self.robot else np.zeros(2)
-        return WearerSample(t=i * w.dt, emg=emg, q=x[0:2].copy(), qd=x[2:4].copy(), pressure=pressure)
+    @property
+    def _x(self) -> np.ndarray:
+        """The true plant state now (a copy; assign to push the arm)."""
+        return self._engine.state
+
+    @_x.setter
+    def _x(self, x) -> None:
+        self._engine.state = x
+
+    def _records(self) -> dict:
+        """Per-tick records of the core: true ``states``, ``sensed`` joint states, lagged
+        ``estimates``, raw ``emg`` (2 kHz), ``pressure_ref``; by the tick a command acts at:
+        ``intended``, ``expected`` (its mean drive), ``actual`` (what reached the muscles)."""
+        names = ("states", "sensed", "estimates", "emg", "pressure_ref", "intended", "expected", "actual")
+        return dict(zip(names, self._engine.records()))
 
     def tick(self, command) -> WearerSample:
         """Apply the PAM `command` (MPa) for one tick; return the next sample."""
@@ -763,23 +736,20 @@ class ThrowRun:
         u = np.asarray(command, dtype=np.float64)
         if u.shape != (2,):
             raise ValueError(f"command must have shape (2,), got {u.shape}")
-        i = self._i
-        if self.robot:
-            u = np.clip(np.where(np.isfinite(u), u, 0.0), 0.0, PRESSURE_MAX)
-            self._pressure_ref[i] = u
-            self._x = self._plant.step(self._x, np.concatenate([self._actual[i], u]), self._w.dt)
-        else:
-            self._x = self._plant.step(self._x, self._actual[i], self._w.dt)
-        self._i += 1
-        self.sample = self._arrive()
+        self.sample = self._sample(self._engine.tick(u))
         return self.sample
+
+    def _run_vented(self) -> None:
+        """Tick with the PAMs vented (0 MPa) until the release, all in the core."""
+        self._engine.run_vented()
+        self.sample = self._sample(self._engine.sample())
 
     def experienced(self) -> tuple[slice, np.ndarray]:
         """What the wearer knows of the movement after the throw: the ticks its estimates
         cover (the movement up to the last estimate, d_p before the release) and its
         estimated states there (T, 10)."""
         d = self._w.n_proprio
-        return slice(self.n_hold, self.n_ticks + 1 - d), self.estimates[self.n_hold + d : self.n_ticks + 1]
+        return slice(self.n_hold, self.n_ticks + 1 - d), self._records()["estimates"][self.n_hold + d : self.n_ticks + 1]
 
     def finish(self, learn: bool = True) -> Trial:
         """The recorded `Trial` of a finished throw (the same object on every call); the first
@@ -789,7 +759,8 @@ class ThrowRun:
         if self._trial is not None:
             return self._trial
         w, n = self._w, self.release_tick + 1
-        xs, raw = self._xs[:n], self._raw[: 2 * n - 1]
+        records = self._records()
+        xs, raw = records["states"][:n], records["emg"][: 2 * n - 1]
         env = percent_mvc(CausalEnvelope(EMG_RATE, len(CHANNELS)).process(raw), w.emg_max)
         body = w.body if self.robot else w.body_alone
         flight = ball_flight(body, xs[-1, :_NQ], w._task(self.distance))
@@ -799,7 +770,7 @@ class ThrowRun:
             time=np.arange(n) * w.dt, q=xs[:, 0:2], qd=xs[:, 2:4], rate=1.0 / w.dt,
             emg=raw, envelope=env, emg_max=w.emg_max, emg_rate=EMG_RATE,
             goal=self.distance, subject=w.subject_id, condition=self.condition, channels=CHANNELS,
-            tau_human=tau, pressure=pressure, pressure_ref=self._pressure_ref[:n], miss=flight.miss, scored=flight.scored,
+            tau_human=tau, pressure=pressure, pressure_ref=records["pressure_ref"][:n], miss=flight.miss, scored=flight.scored,
             release_time=self.release_tick * w.dt, marker_time=self.marker_tick * w.dt,
         )
         if learn:
