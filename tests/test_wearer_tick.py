@@ -119,3 +119,51 @@ def test_a_slack_wearer_and_a_held_arm_are_the_same_throw(monkeypatch, kind):
     (reference, by_r), (core, by_c), *_ = both(monkeypatch, w, lambda w: _stepped(w, **{kind: True}))
     assert by_c == by_r and (by_c == "latest") == (kind == "hold_back")
     assert_same_throw(reference, core)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    """The core's set-up of one throw (wearer 0, 1 m, with the robot)."""
+    made = []
+    start = ThrowRun._start
+    ThrowRun._start = staticmethod(lambda s: made.append(s) or start(s))
+    try:
+        SimulatedSubject(seed=0).start_throw(1.0, 0)
+    finally:
+        ThrowRun._start = start
+    return made[0]
+
+
+@pytest.mark.parametrize(
+    "name, bad",
+    [
+        ("plant", "an arm"),
+        ("rest_model", None),
+        ("x0", np.zeros(10)),
+        ("xi", np.zeros((5, 6))),
+        ("gains", np.zeros((3, 6, 9))),
+        ("carrier", np.full((3, 8), np.nan)),
+        ("emd", -1),
+        ("latest", 10**12),
+        ("noise_scale", -0.1),
+        ("emg_shape", 0.5),
+        ("release_point", None),
+    ],
+)
+def test_a_bad_set_up_is_refused_naming_the_argument(setup, name, bad):
+    from goalassist import _core
+
+    with pytest.raises(ValueError, match=name):
+        _core.WearerThrow(**{**setup, name: bad})
+
+
+def test_a_bad_command_is_refused_and_an_unsafe_one_made_safe(setup):
+    from goalassist import _core
+
+    run = _core.WearerThrow(**setup)
+    with pytest.raises(ValueError, match="command"):
+        run.tick([0.1, 0.2, 0.3])
+    run.tick([np.nan, 7.0])
+    assert run.records()[4][0].tolist() == [0.0, 0.8]  # pressure_ref: vented and clamped
+    with pytest.raises(ValueError, match="state"):
+        run.state = np.zeros(3)

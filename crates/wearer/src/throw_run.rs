@@ -169,6 +169,12 @@ impl ThrowRun {
     }
 
     fn check(s: &ThrowSetup) -> Result<(), Error> {
+        let limit = ilqr::limits::MAX_HORIZON;
+        for (name, v) in [("latest", s.latest), ("emd", s.emd), ("vision_delay", s.vision_delay)] {
+            if v > limit {
+                return crate::error::invalid(name, format!("must be at most {limit} ticks, got {v}"));
+            }
+        }
         let (n_ticks, n_ref, n_emg) = (s.latest + 1, s.latest + s.emd + 1, 2 * s.latest + 1);
         if !(s.dt.is_finite() && s.dt > 0.0) {
             return crate::error::invalid("dt", format!("must be finite and > 0, got {}", s.dt));
