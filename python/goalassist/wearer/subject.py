@@ -580,6 +580,9 @@ class ThrowRun:
     when the fingertip tactile sensor's marker reaches it. A hardware stand-in publishes `sample` and
     feeds back the robot's command; `SimulatedSubject.throw` runs the same loop with an
     assist object.
+
+    The throw is set up here (plan, feedback tables, every random draw, in a fixed order);
+    its ticks run in the Rust core (`goalassist._core.WearerThrow`).
     """
 
     def __init__(self, wearer: SimulatedSubject, distance: float, k: int, session: int, robot: bool, condition: str, slack: bool = False):
