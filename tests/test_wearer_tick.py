@@ -124,13 +124,10 @@ def test_a_slack_wearer_and_a_held_arm_are_the_same_throw(monkeypatch, kind):
 @pytest.fixture(scope="module")
 def setup():
     """The core's set-up of one throw (wearer 0, 1 m, with the robot)."""
-    made = []
-    start = ThrowRun._start
-    ThrowRun._start = staticmethod(lambda s: made.append(s) or start(s))
-    try:
+    made, start = [], ThrowRun._start
+    with pytest.MonkeyPatch.context() as m:  # restores the staticmethod itself
+        m.setattr(ThrowRun, "_start", staticmethod(lambda s: made.append(s) or start(s)))
         SimulatedSubject(seed=0).start_throw(1.0, 0)
-    finally:
-        ThrowRun._start = start
     return made[0]
 
 
