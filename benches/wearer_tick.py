@@ -32,7 +32,7 @@ def throw_setups(n: int) -> list[dict]:
         for k in range(n):
             w.start_throw(2.0, k)
     finally:
-        ThrowRun._start = start
+        ThrowRun._start = staticmethod(start)
     return made
 
 
