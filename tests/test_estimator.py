@@ -13,7 +13,7 @@ from goalassist.study.estimation import has_feature_window
 from goalassist.wearer import SimulatedSubject
 
 
-@parametrize_with_checks([GoalEstimator(), GoalEstimator(n_components=3, scale=False)])
+@parametrize_with_checks([GoalEstimator(), GoalEstimator(n_components=3, scale=False, coverage=0.5, cv=3)])
 def test_sklearn_compatible(estimator, check):
     check(estimator)
 
@@ -48,8 +48,8 @@ def test_matches_plain_pls(data):
 
 
 def test_constructor_stores_arguments_untouched():
-    est = GoalEstimator(n_components=7, scale=False)
-    assert est.get_params() == {"n_components": 7, "scale": False}
+    est = GoalEstimator(n_components=7, scale=False, coverage=0.8, cv=3)
+    assert est.get_params() == {"n_components": 7, "scale": False, "coverage": 0.8, "cv": 3}
     assert clone(est).get_params() == est.get_params()
 
 
@@ -121,3 +121,58 @@ def test_untrained_goal_is_interpolated_within_the_trained_span(subjects_data):
         # the exported map gives the same estimates
         coef, intercept = est.to_linear()
         np.testing.assert_allclose(X2 @ coef + intercept, p2, rtol=1e-12, atol=1e-12)
+
+
+def _linear_task(rng, n):
+    X = rng.normal(size=(n, 12))
+    return X, X[:, :3] @ np.array([0.5, -0.3, 0.2]) + 2.0 + 0.2 * rng.normal(size=n)
+
+
+@pytest.mark.parametrize("coverage", [0.5, 0.9])
+def test_the_interval_covers_exchangeable_throws_at_its_nominal_rate(coverage):
+    # Over 30 training sets of 40 throws, the share of 2000 new throws whose goal lies in
+    # the interval: split conformal gives at least `coverage` on average (about
+    # coverage + 1/(n+1) for the split form; the CV folds, fitted on 4/5 of the throws, err a
+    # little more than the full fit, so the CV form is conservative here).
+    rng = np.random.default_rng(0)
+    shares, widths = [], []
+    for _ in range(30):
+        est = GoalEstimator(n_components=2, coverage=coverage).fit(*_linear_task(rng, 40))
+        X, y = _linear_task(rng, 2000)
+        y_hat, lo, hi = est.predict_interval(X)
+        np.testing.assert_allclose(y_hat, est.predict(X))
+        shares.append(np.mean((lo <= y) & (y <= hi)))
+        # against the oracle: the coverage quantile of this fit's error on new throws
+        widths.append(est.interval_halfwidth_ / np.quantile(np.abs(y - y_hat), coverage))
+    assert coverage - 0.03 <= np.mean(shares) <= coverage + 0.08  # measured: 0.567 at 0.5
+    # The half-width estimates that quantile (not a bound chosen wide enough to cover).
+    assert 0.95 <= np.median(widths) <= 1.3
+
+
+def test_the_interval_is_unbounded_when_the_residuals_cannot_reach_the_coverage():
+    from goalassist.estimator import conformal_halfwidth
+
+    assert conformal_halfwidth(np.arange(1.0, 10.0), 0.9) == 9.0  # rank ceil(10 * 0.9) = 9 of 9
+    assert conformal_halfwidth(np.arange(1.0, 6.0), 0.9) == np.inf  # rank 6 of 5
+    assert conformal_halfwidth([np.nan, 1.0, 2.0, 3.0], 0.5) == 2.0  # NaN residuals are left out
+    rng = np.random.default_rng(0)
+    X, y = _linear_task(rng, 6)
+    assert GoalEstimator(coverage=0.9).fit(X, y).interval_halfwidth_ == np.inf
+    assert np.isfinite(GoalEstimator(coverage=0.5).fit(X, y).interval_halfwidth_)
+
+
+def test_the_interval_survives_save_and_load(tmp_path):
+    rng = np.random.default_rng(0)
+    est = GoalEstimator(coverage=0.8, cv=4).fit(*_linear_task(rng, 30))
+    est.save(tmp_path / "e.npz")
+    back = GoalEstimator.load(tmp_path / "e.npz")
+    assert back.get_params() == est.get_params()
+    np.testing.assert_array_equal(back.cv_residuals_, est.cv_residuals_)
+    assert back.interval_halfwidth_ == est.interval_halfwidth_
+
+
+@pytest.mark.parametrize("name, value", [("coverage", 1.0), ("coverage", 0), ("coverage", "0.9"), ("cv", 1), ("cv", 2.5), ("cv", True)])
+def test_bad_interval_arguments_are_refused_by_name(name, value):
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError, match=name):
+        GoalEstimator(**{name: value}).fit(*_linear_task(rng, 20))

@@ -362,6 +362,11 @@ def test_population_estimation_counts_every_wearer_and_measures_the_untrained_go
     first = tiny_study.subjects[0].estimation.variants["paper"].test_estimate
     row = next(r for r in pop["wearers"] if r["variant"] == "paper" and r["seed"] == 0 and r["subject"] == tiny_study.subjects[0].subject)
     assert np.isclose(row["rmse_untrained"], np.sqrt(np.nanmean((first[j] - d[j]) ** 2)))
+    # the interval's coverage at 2 m, recounted from the same estimates and half-width
+    h = tiny_study.subjects[0].estimation.variants["paper"].interval_halfwidth
+    assert h > 0 and row["interval_halfwidth"] == h
+    kept = first[j][np.isfinite(first[j])]
+    assert np.isclose(row["coverage_untrained"], np.mean(np.abs(kept - d[j]) <= h))
     paths = write_population([tiny_study, other], tmp_path)
     assert paths["figure"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "## Goal estimation per wearer" in paths["report"].read_text()

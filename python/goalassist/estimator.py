@@ -15,7 +15,21 @@ arrays, and a probe: 13 feature vectors (zero and the 12 unit vectors) with the 
 of the saved model. `GoalEstimator.load` rebuilds the PLS model and refuses the file
 (`EstimatorFileError`) if it is truncated or corrupt (zip CRC), has another magic or
 version, or if the rebuilt model does not reproduce the probe predictions to 1e-12, which
-is what a scikit-learn whose PLS internals changed would do.
+is what a scikit-learn whose PLS internals changed would do. The interval's CV residuals are
+part of ``meta``; a file without them loads with an unbounded interval.
+
+Intervals
+---------
+`GoalEstimator.predict_interval` gives ``y_hat +/- h``, a split-conformal interval built from
+the estimator's own K-fold cross-validation: each training throw is predicted by the map
+fitted without it, ``r_i = |y_i - y_hat_(-i)|``, and ``h`` is the ``ceil((n + 1) c)``-th
+smallest of the ``n`` residuals for the nominal coverage ``c``. For throws exchangeable with
+the training ones this covers the true goal with probability at least ``c`` (Vovk et al.
+2005; Barber et al. 2021 for the cross-validated form, which can lose a little of it). With
+too few residuals for that rank, ``h`` is infinite: the data cannot bound the error at ``c``.
+A goal the estimator was not trained on (2 m for the paper's 1 m + 3 m training) is not
+exchangeable with the training throws, so there the coverage is an empirical question, which
+the study measures.
 """
 
 from __future__ import annotations
@@ -26,6 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.cross_decomposition import PLSRegression
+from sklearn.model_selection import KFold
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ._validation import ArgumentTypeError, OutOfRangeWarning
@@ -52,6 +67,11 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
     scale : bool
         Scale each feature to unit variance before PLS (EMG in %MVC and angles in rad
         have different spreads).
+    coverage : float
+        Nominal coverage of `predict_interval`, in (0, 1).
+    cv : int
+        Folds (>= 2) of the cross-validation whose residuals size the interval; shuffled
+        with a fixed seed, since training throws usually come sorted by goal.
 
     Attributes
     ----------
@@ -73,11 +93,19 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
         The calibrated range (m): the smallest and largest goal estimate on the training
         features. `predict` warns (`OutOfRangeWarning`) when an estimate falls outside it,
         since the linear map then extrapolates beyond every throw it was trained on.
+    cv_residuals_ : ndarray, shape (n_samples,)
+        ``|y_i - y_hat_(-i)|`` of each training sample, predicted by the map fitted on the
+        other folds; NaN where that fold's training set had a single goal.
+    interval_halfwidth_ : float
+        ``h`` of `predict_interval` (m); ``inf`` when the finite residuals are too few for
+        the nominal coverage.
     """
 
-    def __init__(self, n_components=1, scale=True):
+    def __init__(self, n_components=1, scale=True, coverage=0.9, cv=5):
         self.n_components = n_components
         self.scale = scale
+        self.coverage = coverage
+        self.cv = cv
 
     def fit(self, X, y):
         """Fit the PLS map.
@@ -105,8 +133,19 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
         n = self.n_components
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"n_components must be an integer >= 1, got {n!r}")
+        if isinstance(self.coverage, bool) or not isinstance(self.coverage, (int, float, np.floating)) or not 0.0 < self.coverage < 1.0:
+            raise ValueError(f"coverage must be a number in (0, 1), got {self.coverage!r}")
+        if isinstance(self.cv, bool) or not isinstance(self.cv, (int, np.integer)) or self.cv < 2:
+            raise ValueError(f"cv must be an integer >= 2, got {self.cv!r}")
+        self._fit_map(X, y)
+        self.cv_residuals_ = self._cv_residuals(X, y)
+        self.interval_halfwidth_ = conformal_halfwidth(self.cv_residuals_, self.coverage)
+        return self
+
+    def _fit_map(self, X, y):
+        """The PLS map alone (no interval): what `fit` and each of its CV folds fit."""
         X, self.constant_features_ = _drop_constant(X, y)
-        self.n_components_ = int(min(n, X.shape[0], X.shape[1]))
+        self.n_components_ = int(min(self.n_components, X.shape[0], X.shape[1]))
         self.pls_ = PLSRegression(n_components=self.n_components_, scale=self.scale).fit(X, y)
         # The centred constant columns are 0 up to the round-off of their mean: make their
         # weights exactly 0, so predict and transform ignore those features whatever they hold.
@@ -119,6 +158,37 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
         fitted = np.ravel(self.pls_.predict(X))
         self.goal_range_ = (float(fitted.min()), float(fitted.max()))
         return self
+
+    def _cv_residuals(self, X, y) -> np.ndarray:
+        y = np.ravel(np.asarray(y, dtype=np.float64))
+        r = np.full(len(y), np.nan)
+        n_splits = min(int(self.cv), len(y))
+        if n_splits < 2:
+            return r
+        for train, test in KFold(n_splits, shuffle=True, random_state=0).split(X):
+            fold = GoalEstimator(n_components=self.n_components, scale=self.scale)
+            try:
+                fold._fit_map(X[train], y[train])
+            except ValueError:  # one goal (or no varying feature) left in this fold's training set
+                continue
+            r[test] = np.abs(y[test] - np.ravel(fold.pls_.predict(X[test])))
+        return r
+
+    def predict_interval(self, X):
+        """The goal estimate and its interval at the nominal `coverage`.
+
+        Parameters
+        ----------
+        X : array_like, shape (n_samples, n_features)
+
+        Returns
+        -------
+        y, lo, hi : ndarray, shape (n_samples,)
+            ``lo = y - h``, ``hi = y + h`` with ``h = interval_halfwidth_`` (m).
+        """
+        y = self.predict(X)
+        h = self.interval_halfwidth_
+        return y, y - h, y + h
 
     def predict(self, X):
         """Estimated goal (m).
@@ -200,6 +270,9 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
                     "n_components_": self.n_components_,
                     "n_features_in_": int(self.n_features_in_),
                     "goal_range_": list(self.goal_range_),
+                    "coverage": float(self.coverage),
+                    "cv": int(self.cv),
+                    "cv_residuals_": [None if not np.isfinite(r) else float(r) for r in getattr(self, "cv_residuals_", [])],
                     "constant_features_": [bool(c) for c in getattr(self, "constant_features_", np.zeros(self.n_features_in_, bool))],
                     "sklearn": _sklearn_version(),
                     "context": context,
@@ -259,7 +332,9 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
             raise
         except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, KeyError) as e:
             raise EstimatorFileError(f"{where}: truncated or corrupt estimator file ({type(e).__name__}: {e})") from None
-        est = cls(n_components=meta["n_components"], scale=meta["scale"])
+        est = cls(n_components=meta["n_components"], scale=meta["scale"], coverage=meta.get("coverage", 0.9), cv=meta.get("cv", 5))
+        est.cv_residuals_ = np.array([np.nan if r is None else r for r in meta.get("cv_residuals_", [])], dtype=np.float64)
+        est.interval_halfwidth_ = conformal_halfwidth(est.cv_residuals_, est.coverage)
         pls = PLSRegression(n_components=meta["n_components_"], scale=meta["scale"])
         for name, value in arrays.items():
             setattr(pls, name, value)
@@ -282,6 +357,15 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
                 f"{meta.get('sklearn')}, this is {_sklearn_version()}); refit it from the training trials"
             )
         return est
+
+
+def conformal_halfwidth(residuals, coverage: float) -> float:
+    """The split-conformal half-width: the ``ceil((n + 1) coverage)``-th smallest of the
+    ``n`` finite absolute residuals, ``inf`` if that rank exceeds ``n``."""
+    r = np.sort(np.asarray(residuals, dtype=np.float64))
+    r = r[np.isfinite(r)]
+    k = int(np.ceil((r.size + 1) * coverage - 1e-9))  # the tolerance: (9 + 1) * 0.9 is 9, not 9.000000000000002
+    return float(r[k - 1]) if 1 <= k <= r.size else float("inf")
 
 
 def _real(value, name: str):

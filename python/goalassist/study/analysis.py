@@ -164,6 +164,16 @@ def shoot_model(result) -> dict:
     return out
 
 
+def _coverage(estimates, distances, halfwidth: float) -> np.ndarray:
+    """Per goal, the share of throws whose interval ``estimate +/- halfwidth`` holds the goal
+    (NaN estimates, throws without features, left out; NaN if none is left)."""
+    est = np.asarray(estimates, float)
+    inside = np.abs(est - np.asarray(distances, float)[:, None]) <= halfwidth
+    counted = np.isfinite(est).sum(axis=1)
+    with np.errstate(invalid="ignore"):
+        return np.where(counted > 0, (inside & np.isfinite(est)).sum(axis=1) / np.maximum(counted, 1), np.nan)
+
+
 def estimation_checks(result) -> dict:
     """Linearity indices of the features and PLS scores, hold-one-goal-out errors and each
     variant's estimates of the A test throws, per subject."""
@@ -197,6 +207,8 @@ def estimation_checks(result) -> dict:
                 "sd": np.nanstd(est, axis=1, ddof=1),
                 "rmse": np.sqrt(np.nanmean((est - np.asarray(cfg.distances)[:, None]) ** 2, axis=1)),
                 "ordered": bool(np.all(np.diff(means) > 0)),
+                "interval_halfwidth": float(v.interval_halfwidth),
+                "coverage": _coverage(est, cfg.distances, v.interval_halfwidth),
             }
         entry["holdout"] = [{"goal": g, "mean": m, "rmse": r} for g, m, r in zip(e.holdout_goal, e.holdout_mean, e.holdout_rmse)]
         out.append(entry)
@@ -268,6 +280,10 @@ def _analyse(result) -> dict:
     }
 
 
+def _nanmean_or_nan(x: np.ndarray) -> float:
+    return float(np.nanmean(x)) if np.isfinite(x).any() else float("nan")
+
+
 def estimation_population(results) -> dict:
     """Per-wearer goal estimation over every subject of every study in `results`, and its
     population summary per estimator variant.
@@ -275,8 +291,9 @@ def estimation_population(results) -> dict:
     For each wearer and variant: whether the mean estimates of the A test throws keep the
     goals' order, the RMSE at the goals the variant was trained on and at the others (for a
     variant trained on every goal, the hold-one-goal-out RMSE stands for the untrained ones),
-    the chosen latency and the spread (within-wearer SD of the estimate, averaged over
-    goals). The summary gives counts and the median with its interquartile range across
+    the chosen latency, the spread (within-wearer SD of the estimate, averaged over goals),
+    the 90 % interval's half-width and its coverage of the A test throws at the trained and
+    at the untrained goals (a variant trained on every goal has no untrained one: NaN). The summary gives counts and the median with its interquartile range across
     wearers; untrained variants (a method fallback) count as not ordered and stay NaN.
     """
     from .estimation import variant_goals
@@ -298,13 +315,17 @@ def estimation_population(results) -> dict:
                     "rmse_untrained": float(np.nanmean(untrained)) if np.isfinite(untrained).any() else float("nan"),
                     "latency_ms": float(x["latency_ms"]) if x["latency_ms"] is not None else float("nan"),
                     "spread": float(np.nanmean(x["sd"])) if np.isfinite(np.asarray(x["sd"], float)).any() else float("nan"),
+                    "interval_halfwidth": float(x["interval_halfwidth"]),
+                    "coverage_trained": _nanmean_or_nan(np.asarray(x["coverage"], float)[trained]),
+                    "coverage_untrained": _nanmean_or_nan(np.asarray(x["coverage"], float)[~trained]),
                     "mean": [float(m) for m in x["mean"]],
                 })
     summary = {}
     for v in dict.fromkeys(row["variant"] for row in rows):
         mine = [row for row in rows if row["variant"] == v]
-        summary[v] = {"wearers": len(mine), "ordered": sum(row["ordered"] for row in mine), "trained": sum(row["trained"] for row in mine)}
-        for key in ("rmse_trained", "rmse_untrained", "latency_ms", "spread"):
+        summary[v] = {"wearers": len(mine), "ordered": sum(row["ordered"] for row in mine), "trained": sum(row["trained"] for row in mine),
+                      "unbounded_intervals": sum(row["trained"] and not np.isfinite(row["interval_halfwidth"]) for row in mine)}
+        for key in ("rmse_trained", "rmse_untrained", "latency_ms", "spread", "interval_halfwidth", "coverage_trained", "coverage_untrained"):
             x = np.array([row[key] for row in mine], float)
             x = x[np.isfinite(x)]
             summary[v][key] = {"median": float(np.median(x)), "q1": float(np.percentile(x, 25)), "q3": float(np.percentile(x, 75))} if x.size else None

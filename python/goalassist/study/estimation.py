@@ -19,6 +19,11 @@ projected on one PLS direction, ``mu = w' (psi - m) / s``, and regressed on the 
   composition of ``g`` and the calibrated weight map as one monotone table, so the
   estimate need not be linear in the features, only ordered.
 
+Each variant's estimate comes with a 90 % interval, ``estimate +/- h``, ``h`` the
+split-conformal half-width of its linear PLS estimate from that estimator's own K-fold CV on
+its training throws (`goalassist.GoalEstimator.predict_interval`); the study checks how often
+the intervals of the A test throws hold the goal, at the trained goals and at the others.
+
 The latency is chosen per variant by grouped CV of the linear estimate on its own training
 throws (blocks of throws as groups), over `StudyConfig.latencies_ms`, unless
 `StudyConfig.latency_ms` fixes it.
@@ -114,6 +119,7 @@ def fit_variant(name: str, known: dict, cfg: StudyConfig) -> dict:
         "map_y": map_y,
         "sigmoid_a": a,
         "sigmoid_b": b,
+        "interval_halfwidth": est.interval_halfwidth_,
         "estimator": est,
     }
 
@@ -127,7 +133,7 @@ def unfitted(name: str, cfg: StudyConfig, reason: str) -> dict:
         "name": name, "train_goals": variant_goals(name, cfg), "latency_ms": nan, "window_ms": cfg.window_ms,
         "cv_latencies_ms": empty, "cv_rmse": empty, "cv_rmse_sd": empty, "coef": np.full(12, nan), "intercept": nan,
         "score_slope": nan, "score_offset": nan, "map_x": empty, "map_y": empty, "sigmoid_a": None, "sigmoid_b": None,
-        "estimator": None, "refusal": reason,
+        "interval_halfwidth": nan, "estimator": None, "refusal": reason,
     }
 
 

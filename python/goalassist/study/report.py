@@ -467,6 +467,13 @@ def _population_estimation_section(L, population, cfg) -> None:
     add("")
     rows = [[v, f"{s['ordered']} / {s['wearers']}", f"{s['trained']} / {s['wearers']}", _iqr(s["rmse_trained"]), _iqr(s["rmse_untrained"]), _iqr(s["latency_ms"]), _iqr(s["spread"])] for v, s in population["summary"].items()]
     L.extend(_table(["variant", "order kept", "trained", "RMSE trained goals (m)", "RMSE untrained goals (m)", "latency (ms)", "spread (SD, m)"], rows))
+    add("")
+    add("Each estimate's 90 % interval, `estimate ± h`: `h` is the split-conformal half-width from the estimator's own 5-fold CV "
+        "residuals on its training throws (unbounded when they are too few for 90 %). Coverage is the share of A test throws whose "
+        "interval holds the goal; at the trained goals it should be near 0.9 or above, at an untrained goal nothing promises it.")
+    add("")
+    rows = [[v, _iqr(s["interval_halfwidth"]), f"{s['unbounded_intervals']} / {s['wearers']}", _iqr(s["coverage_trained"]), _iqr(s["coverage_untrained"])] for v, s in population["summary"].items()]
+    L.extend(_table(["variant", "half-width h (m)", "unbounded", "coverage, trained goals", "coverage, untrained goals"], rows))
 
 
 def _plain(x):

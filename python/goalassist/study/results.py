@@ -124,6 +124,10 @@ class VariantFit:
     refusal : str or None
         Why the variant could not be trained (too few usable throws); its numbers are then
         NaN. None: trained.
+    interval_halfwidth : float
+        Half-width ``h`` (m) of the estimate's 90 % interval ``estimate +/- h`` (split
+        conformal on the CV residuals of the linear estimate); ``inf`` when the training
+        throws are too few for 90 %, NaN when untrained.
     """
 
     name: str
@@ -145,6 +149,7 @@ class VariantFit:
     train_score: np.ndarray
     test_score: np.ndarray
     refusal: str | None = None
+    interval_halfwidth: float = float("nan")
 
     def goal(self, y_lin) -> np.ndarray:
         """The variant's goal estimate (m) from the linear PLS estimate."""
