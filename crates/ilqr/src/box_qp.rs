@@ -72,12 +72,16 @@ pub fn box_qp<const N: usize>(
 ) -> Option<BoxQpSolution<N>> {
     // The common case first: when the unconstrained Newton point is strictly inside the box it
     // is the QP's solution, with every dimension free and the full factor.
-    if let Some(factor) = Cholesky::new(*h) {
+    let full = Cholesky::new(*h);
+    if let Some(factor) = &full {
         let x = -factor.solve(g);
         if (0..N).all(|i| x[i] > lower[i] && x[i] < upper[i]) {
-            return Some(BoxQpSolution { x, free: [true; N], factor });
+            return Some(BoxQpSolution { x, free: [true; N], factor: factor.clone() });
         }
     }
+    // The latest factor and its free set: the final free set is usually the last
+    // iteration's, whose factor is then reused (the same matrix, so the same factor).
+    let mut last: Option<([bool; N], Cholesky<f64, Const<N>>)> = None;
     let clamp = |x: &SVector<f64, N>| x.zip_zip_map(lower, upper, |v, lo, hi| v.clamp(lo, hi));
     let value = |x: &SVector<f64, N>| x.dot(g) + 0.5 * x.dot(&(h * x));
     let mut x = clamp(&x0.map(|v| if v.is_finite() { v } else { 0.0 }));
@@ -91,11 +95,12 @@ pub fn box_qp<const N: usize>(
         }
         let factor = free_factor(h, &free)?;
         let grad_free = mask_rows(&grad, &free);
+        // Newton direction on the free set (zero on the clamped set).
+        let search = -factor.solve(&grad_free);
+        last = Some((free, factor));
         if grad_free.norm() < MIN_GRAD * grad_scale {
             break;
         }
-        // Newton direction on the free set (zero on the clamped set).
-        let search = -factor.solve(&grad_free);
         let sdotg = search.dot(&grad);
         if sdotg >= 0.0 {
             break;
@@ -129,7 +134,11 @@ pub fn box_qp<const N: usize>(
     for i in 0..N {
         free[i] = x[i] > lower[i] && x[i] < upper[i];
     }
-    let factor = free_factor(h, &free)?;
+    let factor = match (last, full) {
+        (Some((f, factor)), _) if f == free => factor,
+        (_, Some(factor)) if free.iter().all(|&f| f) => factor,
+        _ => free_factor(h, &free)?,
+    };
     Some(BoxQpSolution { x, free, factor })
 }
 

@@ -2,10 +2,12 @@
 //! regularisation schedule (Li & Todorov 2004; Tassa et al. 2012, 2014).
 //!
 //! [`Ilqr::new`] validates once and allocates every per-knot buffer; an iteration of
-//! [`Ilqr::solve`] allocates nothing. The full-step trial of each line search evaluates the
-//! model's linearisation and the cost's expansion along its trajectory (rather than the
-//! plain step and cost): when it is accepted, as most steps are, the next backward pass
-//! needs no separate linearisation, so the model runs once per knot and iteration.
+//! [`Ilqr::solve`] allocates nothing. While full steps are being accepted, the full-step
+//! trial of each line search evaluates the model's linearisation and the cost's expansion
+//! along its trajectory (rather than the plain step and cost): when it is accepted the next
+//! backward pass needs no separate linearisation, so the model runs once per knot and
+//! iteration. After a shortened step the trials are plain rollouts and the accepted one is
+//! linearised afterwards (the same numbers either way).
 //!
 //! # Starts
 //!
@@ -157,6 +159,13 @@ pub struct Ilqr<M, C, const NX: usize, const NU: usize> {
     /// which is most iterations, so the model is evaluated once per knot and iteration.
     trial: Expansions<NX, NU>,
     expanded: bool,
+    /// The next full-step trial expands along its trajectory: the latest line search took
+    /// its full step (or none has run yet). After a shortened step the next full step is
+    /// usually rejected too (the wearer's muscle plans halve 5-8 times per iteration), and
+    /// an expansion the solver then throws away costs as much as a plain rollout; whichever
+    /// trial expands, the expansions are the same functions of the same trajectory, so the
+    /// iterates do not change by a bit.
+    expand_trial: bool,
     x_new: Vec<SVector<f64, NX>>,
     u_new: Vec<SVector<f64, NU>>,
     noise: MotorNoise<NU>,
@@ -195,6 +204,7 @@ where
             ex: Expansions::with_horizon(horizon),
             trial: Expansions::with_horizon(horizon),
             expanded: false,
+            expand_trial: true,
             x_new: vec![SVector::zeros(); horizon + 1],
             u_new: vec![SVector::zeros(); horizon],
             noise: MotorNoise::none(),
@@ -312,6 +322,7 @@ where
         self.sol.trace.clear();
         self.sol.iterations = 0;
         self.sol.noise_cost = 0.0;
+        self.expand_trial = true;
     }
 
     /// The solve proper, from `x0` and the controls already in `sol.u`.
@@ -441,11 +452,11 @@ where
 
     /// Trial step of length `step` into `(x_new, u_new)`; its deterministic cost and the
     /// reduction the model predicts for it. A full step also expands along its trajectory
-    /// (into `trial`): full steps are the ones usually accepted.
+    /// (into `trial`) while full steps are being accepted (see `expand_trial`).
     #[inline(always)]
     fn try_step(&mut self, step: f64, dv: &ExpectedReduction) -> (f64, f64) {
-        let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, feasible, trial, .. } = self;
-        let trial = (step == 1.0).then_some(trial);
+        let Self { model, cost: c, dt, bounds, sol, x_new, u_new, x0, gaps, feasible, trial, expand_trial, .. } = self;
+        let trial = (step == 1.0 && *expand_trial).then_some(trial);
         if *feasible {
             let new_det = forward_pass(model, c, *dt, bounds, &sol.x[0], None, &sol.x, &sol.u, &sol.gains, step, x_new, u_new, trial);
             (new_det, dv.decrease(step))
@@ -530,7 +541,8 @@ where
             }
             match accepted {
                 Some((new_det, new_cost, expected)) => {
-                    self.accept_trial(step == 1.0);
+                    self.accept_trial(step == 1.0 && self.expand_trial);
+                    self.expand_trial = step == 1.0;
                     self.sol.cost = new_det;
                     self.sol.iterations += 1;
                     self.sol.trace.push(TraceEntry { cost: new_cost, mu: reg.mu, step_length: step, expected_reduction: expected });

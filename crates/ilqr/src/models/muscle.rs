@@ -84,27 +84,64 @@ pub const VELOCITY_SWITCH_WIDTH: f64 = 0.01;
 /// A scalar curve value and its derivative.
 type Curve = (f64, f64);
 
+/// `y = (l^BETA - 1) / OMEGA` and `F_L(l) = exp(-|y|^RHO)`: the value alone, for the plain
+/// step (which needs no derivatives: two of the four `powf` of [`force_length`] spared).
+#[inline]
+fn force_length_value(l: f64) -> (f64, f64) {
+    let y = (l.powf(FL_BETA) - 1.0) / FL_OMEGA;
+    (y, (-y.abs().powf(FL_RHO)).exp())
+}
+
 /// `F_L(l)` and `dF_L/dl`.
 pub fn force_length(l: f64) -> Curve {
-    let y = (l.powf(FL_BETA) - 1.0) / FL_OMEGA;
-    let f = (-y.abs().powf(FL_RHO)).exp();
+    let (y, f) = force_length_value(l);
     let dy = FL_BETA * l.powf(FL_BETA - 1.0) / FL_OMEGA;
     let dg = FL_RHO * y.abs().powf(FL_RHO - 1.0) * y.signum();
     (f, -f * dg * dy)
 }
 
-fn fv_shortening(l: f64, v: f64) -> (f64, f64, f64) {
+/// Numerator, denominator and the slope factor `b` of the shortening branch.
+#[inline]
+fn fv_shortening_parts(l: f64, v: f64) -> (f64, f64, f64) {
     let b = FV_CV0 + FV_CV1 * l;
-    let num = FV_VMAX - v;
-    let den = FV_VMAX + b * v;
+    (FV_VMAX - v, FV_VMAX + b * v, b)
+}
+
+fn fv_shortening(l: f64, v: f64) -> (f64, f64, f64) {
+    let (num, den, b) = fv_shortening_parts(l, v);
     (num / den, -num * FV_CV1 * v / (den * den), (-den - num * b) / (den * den))
 }
 
-fn fv_lengthening(l: f64, v: f64) -> (f64, f64, f64) {
+/// Numerator, denominator and the coefficient `c(l)` of the lengthening branch.
+#[inline]
+fn fv_lengthening_parts(l: f64, v: f64) -> (f64, f64, f64) {
     let c = FV_AV0 + FV_AV1 * l + FV_AV2 * l * l;
-    let num = FV_BV - c * v;
-    let den = FV_BV + v;
+    (FV_BV - c * v, FV_BV + v, c)
+}
+
+fn fv_lengthening(l: f64, v: f64) -> (f64, f64, f64) {
+    let (num, den, c) = fv_lengthening_parts(l, v);
     (num / den, -(FV_AV1 + 2.0 * FV_AV2 * l) * v / den, (-c * den - num) / (den * den))
+}
+
+/// A branch's value `num / den`.
+#[inline]
+fn ratio((num, den, _): (f64, f64, f64)) -> f64 {
+    num / den
+}
+
+/// `F_V(l, v)` alone (the same arithmetic as [`force_velocity`]'s value).
+#[inline]
+fn force_velocity_value(l: f64, v: f64) -> f64 {
+    let z = v / VELOCITY_SWITCH_WIDTH;
+    if z <= -40.0 {
+        return ratio(fv_shortening_parts(l, v));
+    }
+    if z >= 40.0 {
+        return ratio(fv_lengthening_parts(l, v));
+    }
+    let s = sigmoid(z);
+    (1.0 - s) * ratio(fv_shortening_parts(l, v)) + s * ratio(fv_lengthening_parts(l, v))
 }
 
 /// `F_V(l, v)` with `dF_V/dl` and `dF_V/dv` (the two branches blended at `v = 0`).
@@ -136,17 +173,32 @@ pub fn passive_stretch(l: f64) -> Curve {
     (PE_C1 * PE_K1 * softplus(z), PE_C1 * sigmoid(z) / PE_LMAX)
 }
 
+/// `N_f(l)`, `z = a / (AF N_f)`, `z^N_f` and `exp(-z^N_f) = 1 - A`, for `a > 0`.
+#[inline]
+fn activation_frequency_parts(a: f64, l: f64) -> (f64, f64, f64, f64) {
+    let nf = NF0 + NF1 * (1.0 / l - 1.0);
+    let z = a / (AF * nf);
+    let zp = (nf * z.ln()).exp();
+    (nf, z, zp, (-zp).exp())
+}
+
+/// `A(a, l)` alone (the same arithmetic as [`activation_frequency`]'s value).
+#[inline]
+fn activation_frequency_value(a: f64, l: f64) -> f64 {
+    if a <= 0.0 {
+        return 0.0;
+    }
+    1.0 - activation_frequency_parts(a, l).3
+}
+
 /// `A(a, l)` with `dA/da` and `dA/dl`, for `a >= 0` and `l` in [`LENGTH_RANGE`].
 pub fn activation_frequency(a: f64, l: f64) -> (f64, f64, f64) {
     if a <= 0.0 {
         // N_f > 1 on the length range, so A and both derivatives vanish at a = 0.
         return (0.0, 0.0, 0.0);
     }
-    let nf = NF0 + NF1 * (1.0 / l - 1.0);
+    let (nf, z, zp, e) = activation_frequency_parts(a, l);
     let dnf_dl = -NF1 / (l * l);
-    let z = a / (AF * nf);
-    let zp = (nf * z.ln()).exp();
-    let e = (-zp).exp();
     let da = e * nf * zp / a;
     let dnf = e * zp * (z.ln() - 1.0);
     (1.0 - e, da, dnf * dnf_dl)
@@ -173,7 +225,7 @@ pub fn tension(a: f64, l: f64, v: f64, passive: f64) -> Tension {
     let (fv, dfv_l, dfv_v) = force_velocity(l_c, v);
     let (fp, dfp) = compression(l_c);
     let (act, dact_a, dact_l) = activation_frequency(a_c, l_c);
-    let (pe, dpe) = passive_stretch(l);
+    let (pe, dpe) = if passive == 0.0 { (0.0, 0.0) } else { passive_stretch(l) };
     let inner = fl * fv + fp;
     Tension {
         tension: act * inner + passive * pe,
@@ -181,6 +233,19 @@ pub fn tension(a: f64, l: f64, v: f64, passive: f64) -> Tension {
         d_length: (dact_l * inner + act * (dfl * fv + fl * dfv_l + dfp)) * sl + passive * dpe,
         d_velocity: act * fl * dfv_v,
     }
+}
+
+/// [`tension`]'s value alone, from the same arithmetic (bit for bit): the plain model step
+/// needs no derivatives, and skipping them halves its cost.
+pub fn tension_value(a: f64, l: f64, v: f64, passive: f64) -> f64 {
+    let (lo, hi) = LENGTH_RANGE;
+    let l_c = l.clamp(lo, hi);
+    let fl = force_length_value(l_c).1;
+    let fv = force_velocity_value(l_c, v);
+    let fp = compression(l_c).0;
+    let act = activation_frequency_value(clamp_safe(a, 0.0, 1.0), l_c);
+    let pe = if passive == 0.0 { 0.0 } else { passive_stretch(l).0 };
+    act * (fl * fv + fp) + passive * pe
 }
 
 /// First-order activation dynamics with activation faster than deactivation.
@@ -286,6 +351,22 @@ mod tests {
                 let (_, da, dl) = activation_frequency(a, l);
                 assert!((da - fd(|x| activation_frequency(x, l).0, a)).abs() < 1e-6);
                 assert!((dl - fd(|x| activation_frequency(a, x).0, l)).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn the_value_alone_is_the_tension_bit_for_bit() {
+        // The plain step uses `tension_value`, the linearisation `tension`: a line search
+        // compares their trajectories, so they must not differ by a single bit.
+        for &a in &[f64::NAN, -0.1, 0.0, 1e-9, 0.02, 0.3, 0.77, 1.0, 1.4] {
+            for &l in &[0.3, 0.5, 0.61, 0.9, 1.0, 1.17, 1.3, 1.45, 1.8] {
+                for &v in &[-9.0, -0.41, -0.4, -0.003, 0.0, 0.002, 0.4, 0.41, 6.0] {
+                    for &passive in &[0.0, 1.0, 0.35] {
+                        let (full, alone) = (tension(a, l, v, passive).tension, tension_value(a, l, v, passive));
+                        assert_eq!(full.to_bits(), alone.to_bits(), "a={a} l={l} v={v} passive={passive}: {full} vs {alone}");
+                    }
+                }
             }
         }
     }

@@ -22,7 +22,7 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use super::muscle::{tension, ActivationDynamics, ActivationStep, FV_VMAX};
+use super::muscle::{tension, tension_value, ActivationDynamics, ActivationStep, FV_VMAX};
 use super::two_link_arm::{TwoLinkArm, TwoLinkArmParams};
 use crate::dynamics::{ControlBounds, Dynamics, Linearization};
 use crate::integrator::{positions_velocities, semi_implicit_euler, semi_implicit_euler_jacobian};
@@ -205,7 +205,7 @@ impl MuscleArm {
 
     fn forces(&self, q: &Vector2<f64>, qd: &Vector2<f64>, a: &SVector<f64, 6>) -> SVector<f64, 6> {
         let (l, v) = (self.lengths(q), self.velocities(qd));
-        SVector::<f64, 6>::from_fn(|i, _| self.muscles.f_max[i] * tension(a[i], l[i], v[i], self.muscles.passive_stretch).tension)
+        SVector::<f64, 6>::from_fn(|i, _| self.muscles.f_max[i] * tension_value(a[i], l[i], v[i], self.muscles.passive_stretch))
     }
 
     /// Muscle joint torques `G M T` (N m) at the state.
