@@ -49,15 +49,11 @@ pub fn cost_for<M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(m: &M, d:
     QuadraticCost::new(w, m.previous_control_offset()).py()
 }
 
-/// The user's bounds inside the actuator's.
-pub fn bounds_for<M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(
-    m: &M,
-    u_min: Option<&Bound<'_, PyAny>>,
-    u_max: Option<&Bound<'_, PyAny>>,
-) -> PyResult<ControlBounds<NU>> {
+/// The user's bounds (`None`: unbounded).
+pub fn user_bounds<const NU: usize>(u_min: Option<&Bound<'_, PyAny>>, u_max: Option<&Bound<'_, PyAny>>) -> PyResult<ControlBounds<NU>> {
     let lo = bound_vector::<NU>(u_min, "u_min", f64::NEG_INFINITY)?;
     let hi = bound_vector::<NU>(u_max, "u_max", f64::INFINITY)?;
-    ControlBounds::new(lo, hi).py()?.intersect(&m.control_limits()).py()
+    ControlBounds::new(lo, hi).py()
 }
 
 /// Signal-dependent motor noise from its two parts; both absent is no noise.

@@ -2,7 +2,7 @@
 //! `_core.solve_many`, independent solves on all cores with the GIL released.
 
 use ilqr::limits::{MAX_HORIZON, MAX_ITER};
-use ilqr::{Dynamics, Error, Ilqr, QuadraticCost, Settings};
+use ilqr::{ControlBounds, Dynamics, Error, Ilqr, QuadraticCost, Settings};
 use nalgebra::SVector;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 use crate::convert::{positive_dt, trajectory, vector};
 use crate::errors::{count_arg, value_error, PyResultExt};
 use crate::models::AnyModel;
-use crate::solve::{bounds_for, cost_for, noise_for, solution_dict};
+use crate::solve::{cost_for, noise_for, solution_dict, user_bounds};
 
 /// What a problem is, apart from its start: the arguments of `ga.solve` but `x0`, `u_init`
 /// and `x_init`.
@@ -57,16 +57,20 @@ pub trait Problem: Send + Sync {
     /// `warm`: start from the previous solution shifted by `shift` knots (allocates nothing).
     fn run(&mut self, warm: bool, shift: usize) -> Result<(), Error>;
     fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>>;
+    /// Replace the model (of the same kind) and/or the cost of later solves.
+    fn update(&mut self, model: Option<&Bound<'_, PyAny>>, cost: Option<&Bound<'_, PyDict>>) -> PyResult<()>;
 }
 
 struct Typed<M, const NX: usize, const NU: usize> {
     solver: Ilqr<M, QuadraticCost<NX, NU>, NX, NU>,
+    /// The caller's `u_min`/`u_max`, intersected with each model's actuator limits.
+    user: ControlBounds<NU>,
     x0: SVector<f64, NX>,
     u_init: Option<Vec<SVector<f64, NU>>>,
     x_init: Option<Vec<SVector<f64, NX>>>,
 }
 
-impl<M: Dynamics<NX, NU>, const NX: usize, const NU: usize> Problem for Typed<M, NX, NU> {
+impl<M: Dynamics<NX, NU> + Copy + 'static, const NX: usize, const NU: usize> Problem for Typed<M, NX, NU> {
     fn load(&mut self, x0: &Bound<'_, PyAny>, u_init: Option<&Bound<'_, PyAny>>, x_init: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let n = self.solver.horizon();
         self.x0 = vector::<NX>(x0, "x0")?;
@@ -87,14 +91,36 @@ impl<M: Dynamics<NX, NU>, const NX: usize, const NU: usize> Problem for Typed<M,
     fn result<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         solution_dict(py, self.solver.solution())
     }
+
+    fn update(&mut self, model: Option<&Bound<'_, PyAny>>, cost: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        let model = match model {
+            Some(m) => {
+                let any = AnyModel::extract(m)?;
+                let boxed: Box<dyn std::any::Any> = crate::with_model!(any, m => Box::new(m));
+                match boxed.downcast::<M>() {
+                    Ok(m) => *m,
+                    Err(_) => return value_error(format!("model: this Solver was made for a {}; make a new Solver for another kind of model", std::any::type_name::<M>().rsplit("::").next().unwrap_or("model"))),
+                }
+            }
+            None => *self.solver.model(),
+        };
+        // Everything is checked before anything is replaced: a failed update leaves the solver as it was.
+        let cost = match cost {
+            Some(c) => cost_for(&model, c)?,
+            None => *self.solver.cost(),
+        };
+        let bounds = self.user.intersect(&model.control_limits()).py()?;
+        self.solver.set_problem(model, cost, bounds).py()
+    }
 }
 
-fn typed<M: Dynamics<NX, NU> + 'static, const NX: usize, const NU: usize>(model: M, s: &Spec<'_>) -> PyResult<Box<dyn Problem>> {
+fn typed<M: Dynamics<NX, NU> + Copy + 'static, const NX: usize, const NU: usize>(model: M, s: &Spec<'_>) -> PyResult<Box<dyn Problem>> {
     let cost = cost_for(&model, &s.cost)?;
-    let bounds = bounds_for(&model, s.u_min.as_ref(), s.u_max.as_ref())?;
+    let user = user_bounds::<NU>(s.u_min.as_ref(), s.u_max.as_ref())?;
+    let bounds = user.intersect(&model.control_limits()).py()?;
     let noise = noise_for::<NU>(s.noise_scale.as_ref(), s.noise_constant.as_ref())?;
     let solver = Ilqr::new(model, cost, s.horizon, s.dt, bounds, s.settings).py()?.with_motor_noise(noise).py()?;
-    Ok(Box::new(Typed { solver, x0: SVector::zeros(), u_init: None, x_init: None }))
+    Ok(Box::new(Typed { solver, user, x0: SVector::zeros(), u_init: None, x_init: None }))
 }
 
 /// The solver for the model's sizes (the one place models are dispatched for solving).
@@ -158,6 +184,15 @@ impl PySolver {
         py.detach(|| crate::errors::no_panic("Solver.solve", || inner.run(warm, shift)))?.py()?;
         self.solved = true;
         self.inner.result(py)
+    }
+
+    /// Replace the model (the same kind as the one the Solver was made for) and/or the cost of
+    /// later solves; the workspace and the last solution (what `warm=True` starts from) are
+    /// kept, the bounds are the given `u_min`/`u_max` inside the new model's limits.
+    #[pyo3(signature = (model = None, cost = None))]
+    fn update(&mut self, model: Option<Bound<'_, PyAny>>, cost: Option<Bound<'_, PyAny>>) -> PyResult<()> {
+        let cost = cost.map(|c| c.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("cost must be a dict of cost terms"))).transpose()?;
+        self.inner.update(model.as_ref(), cost.as_ref())
     }
 }
 

@@ -45,6 +45,42 @@ def test_solve_many_is_bit_identical_to_the_sequential_solves():
             same(a, b)
 
 
+def test_an_updated_solver_gives_solve_s_answer_for_the_new_model_and_cost():
+    # Two arms of different mass and two targets through one Solver, in an order that
+    # changes model and cost separately: each solve is the fresh solve of its problem.
+    heavy = ga.Subject(body_mass=90.0).arm()
+    light = ga.Subject(body_mass=55.0).arm()
+    far = ga.Cost(R=1e-2, Qf=np.array([1e3, 1e3, 10.0, 10.0]), x_target=np.array([1.5, 1.0, 0.0, 0.0]))
+    noise = ga.MotorNoise(scale=0.2)
+    s = ga.Solver(heavy, REACH_COST, 50, 0.01, noise=noise)
+    for model, cost, update in ((heavy, REACH_COST, {}), (light, REACH_COST, {"model": light}), (light, far, {"cost": far}), (heavy, REACH_COST, {"model": heavy, "cost": REACH_COST})):
+        s.update(**update)
+        same(ga.solve(model, REACH_X0, cost, 50, 0.01, noise=noise), s.solve(REACH_X0))
+    # The bounds are the caller's inside each model's limits: a PAM arm of lower p_max.
+    subject = ga.Subject()
+    task = ga.ThrowTask(distance=2.0)
+    cost = ga.ThrowWeights().cost(task.release_target(subject))
+    u0 = np.full((task.horizon, 2), 0.1)
+    arms = [ga.ArmPam(subject), ga.ArmPam(subject, pam=ga.PamParams(p_max=0.5))]
+    s = ga.Solver(arms[0], cost, task.horizon, task.dt, u_max=[0.6, 0.7], max_iter=30)
+    for arm in arms[::-1]:
+        s.update(model=arm)
+        same(ga.solve(arm, task.start_state(), cost, task.horizon, task.dt, u_init=u0, u_max=[0.6, 0.7], max_iter=30), s.solve(task.start_state(), u_init=u0))
+
+
+def test_update_refuses_another_kind_of_model_and_keeps_the_solver():
+    arm = ga.Subject().arm()
+    s = ga.Solver(arm, REACH_COST, 20, 0.01)
+    ref = s.solve(REACH_X0)
+    with pytest.raises(ValueError, match="model"):
+        s.update(model=ga.ArmPam(ga.Subject()))
+    with pytest.raises(ValueError, match="cost"):
+        s.update(cost={"R": 1.0})
+    with pytest.raises(ValueError, match="Qf"):
+        s.update(model=ga.Subject(body_mass=90.0).arm(), cost=ga.Cost(Qf=-np.ones(4)))
+    same(ref, s.solve(REACH_X0))
+
+
 @pytest.mark.parametrize(
     "make, match",
     [

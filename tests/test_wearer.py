@@ -45,6 +45,17 @@ def test_same_seed_same_throws_and_pickles(trials):
     assert clone.throw(1.0, 0, learn=False).equals(trials[0])
 
 
+def test_a_wearer_that_has_planned_pickles_and_its_planner_keeps_no_state():
+    # After a throw the wearer holds its reusable planner (not picklable, not pickled); the
+    # clone plans with a new one, the original with its used one: the same next throw.
+    w = SimulatedSubject(seed=3)
+    w.throw(2.0, 0)
+    assert w._solvers
+    clone = pickle.loads(pickle.dumps(w))
+    assert not clone._solvers
+    assert clone.throw(2.0, 1).equals(w.throw(2.0, 1))
+
+
 def test_subjects_are_draws_and_overrides_are_checked():
     a, b = SimulatedSubject(seed=0), SimulatedSubject(seed=1)
     assert a.params != b.params

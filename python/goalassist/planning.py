@@ -210,9 +210,12 @@ class Solver:
 
     ``solve(x0, u_init=None, x_init=None)`` runs a solve like :func:`solve`; ``solve(x0, warm=True,
     shift=1)`` starts from the previous solution's controls shifted by ``shift`` knots (the
-    receding-horizon re-plan after one ``dt``; ``shift=0`` re-plans the same window). The
-    Rust side of a solve allocates nothing; only the returned arrays are new. Arguments and
-    errors are those of :func:`solve`.
+    receding-horizon re-plan after one ``dt``; ``shift=0`` re-plans the same window).
+    ``update(model=None, cost=None)`` replaces the model (of the same kind) and/or the cost of
+    later solves, so a planner whose model or target changes between plans keeps one
+    workspace. The Rust side of a solve allocates nothing; only the returned arrays are new.
+    Each solve returns what :func:`solve` returns for the same problem and start, bit for
+    bit. Arguments and errors are those of :func:`solve`.
     """
 
     def __init__(self, model, cost: Cost, horizon: int, dt: float, u_min=None, u_max=None, max_iter: int = _core.DEFAULT_MAX_ITER, tol: float = _core.DEFAULT_TOL, noise: MotorNoise | None = None):
@@ -225,6 +228,12 @@ class Solver:
     def solve(self, x0, u_init=None, x_init=None, warm: bool = False, shift: int = 0) -> Solution:
         d = self._core.solve(x0, u_init, bool(warm), shift, x_init)
         return Solution(dt=self.dt, **d)
+
+    def update(self, model=None, cost: Cost | None = None) -> None:
+        """Solve later problems on `model` and/or under `cost` (None keeps the current one)."""
+        if cost is not None and not isinstance(cost, Cost):
+            raise ValueError(f"cost must be a goalassist.Cost, got {type(cost).__name__}")
+        self._core.update(model, None if cost is None else cost.as_dict())
 
 
 def solve_many(problems, threads: int | None = None) -> list[Solution]:
@@ -359,8 +368,9 @@ def plan_throw(
     model = _core.ArmPam(subject, pam)
     cost = weights.cost(task.release_target(subject))
     starts = [u_init] if u_init is not None else [np.full((task.horizon, 2), p) for p in (0.1, *RETRY_STARTS)]
+    solver = Solver(model, cost, task.horizon, task.dt, max_iter=max_iter)  # one workspace for every start
     for i, start in enumerate(starts):
-        candidate = solve(model, task.start_state(), cost, task.horizon, task.dt, u_init=start, max_iter=max_iter)
+        candidate = solver.solve(task.start_state(), u_init=start)
         if i == 0 or candidate.cost < sol.cost:
             sol = candidate
         policy = Policy(solution=sol, task=task, subject=subject, model=model, weights=weights)

@@ -215,6 +215,18 @@ where
         })
     }
 
+    /// Replace the model, the cost and the control bounds of later solves, keeping the
+    /// workspace (and the last solution, which [`Ilqr::solve_warm`] starts from): repeated
+    /// plans whose model or target change between solves (a learner's beliefs, an aim)
+    /// reuse one solver. The next solve is the one a new solver would run.
+    pub fn set_problem(&mut self, model: M, cost: C, bounds: ControlBounds<NU>) -> Result<(), Error> {
+        self.bounds = ControlBounds::new(bounds.lo, bounds.hi)?;
+        self.model = model;
+        self.cost = cost;
+        self.expanded = false;
+        Ok(())
+    }
+
     /// Optimise the expected cost under signal-dependent motor noise (iLQG); zero noise, the
     /// default, is plain iLQR.
     pub fn with_motor_noise(mut self, noise: MotorNoise<NU>) -> Result<Self, Error> {
@@ -239,6 +251,10 @@ where
 
     pub fn model(&self) -> &M {
         &self.model
+    }
+
+    pub fn cost(&self) -> &C {
+        &self.cost
     }
 
     pub fn solution(&self) -> &Solution<NX, NU> {
@@ -668,6 +684,23 @@ mod tests {
         assert!(out[0].2 > 3, "too short a solve to compare: {} iterations", out[0].2);
         assert_eq!(out[0].0, out[1].0);
         out[0].1
+    }
+
+    #[test]
+    fn a_solver_given_a_new_problem_solves_it_as_a_new_solver_would() {
+        let (plant, cost, x0) = testing::throw_problem(testing::RELEASE_TARGETS[0].1);
+        let (_, far, _) = testing::throw_problem(testing::RELEASE_TARGETS[2].1);
+        let burdened = testing::burdened_arm_pam();
+        let (n, settings) = (200, Settings::with_tolerance(60, 1e-8));
+        let u0 = testing::throw_warm_start(n);
+        let mut reused = Ilqr::new(plant, cost, n, 1e-3, plant.control_limits(), settings).unwrap();
+        reused.solve(&x0, Some(&u0)).unwrap();
+        reused.set_problem(burdened, far, burdened.control_limits()).unwrap();
+        let again = format!("{:?}", reused.solve(&x0, Some(&u0)).unwrap());
+        let mut fresh = Ilqr::new(burdened, far, n, 1e-3, burdened.control_limits(), settings).unwrap();
+        assert_eq!(again, format!("{:?}", fresh.solve(&x0, Some(&u0)).unwrap()));
+        let nan = ControlBounds { lo: SVector::repeat(f64::NAN), hi: SVector::repeat(1.0) };
+        assert!(reused.set_problem(plant, cost, nan).is_err());
     }
 
     #[test]

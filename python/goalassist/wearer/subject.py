@@ -75,7 +75,7 @@ from scipy import linalg, optimize
 from .. import _validation as v
 from .._core import MuscleArmPam
 from ..emg import EMG_RATE, CausalEnvelope, mvc_amplitude, percent_mvc
-from ..planning import Cost, MotorNoise, ThrowWeights, solve
+from ..planning import Cost, MotorNoise, Solver, ThrowWeights
 from ..subject import ExoskeletonLinks, Subject
 from ..throw import ThrowTask, ball_flight, hand_jacobian, hand_position
 from ..trials import Trial, TrialSet
@@ -228,10 +228,16 @@ class SimulatedSubject:
         self._aim = {True: AimCorrector(p.aim_rate), False: AimCorrector(p.aim_rate)}
         self._counters: dict = {}
         self._plans: dict = {}
+        # One planner workspace per (model kind, horizon, iteration cap), reused by every plan.
+        self._solvers: dict = {}
         self._emg_max = None
         self.log: list[dict] = []
         #: Status of the plan of the last throw started (`Solution.status`), for the study's record.
         self.last_plan_status: str | None = None
+
+    def __getstate__(self) -> dict:
+        # The planner workspaces are caches (each plan is what a new one gives): not pickled.
+        return {**self.__dict__, "_solvers": {}}
 
     def _muscle_arm(self, body: Subject, torque_gain=(1.0, 1.0)):
         p = self.params
@@ -411,7 +417,17 @@ class SimulatedSubject:
             # has no gradient, so the first guess excites every muscle a little.
             u_init = np.tile(np.maximum(x0[_NQ:], PLAN_START_EXCITATION), (task.horizon, 1))
         max_iter = REPLAN_MAX_ITER if capped else PLAN_MAX_ITER
-        return solve(model, x0, cost, task.horizon, task.dt, u_init=u_init, max_iter=max_iter, tol=PLAN_TOL, noise=self.noise)
+        return self._solver(model, cost, task.horizon, max_iter).solve(x0, u_init=u_init)
+
+    def _solver(self, model, cost: Cost, horizon: int, max_iter: int) -> Solver:
+        """This wearer's reusable planner, set to `model` and `cost`."""
+        key = (type(model), horizon, max_iter)
+        solver = self._solvers.get(key)
+        if solver is None:
+            solver = self._solvers[key] = Solver(model, cost, horizon, self.dt, max_iter=max_iter, tol=PLAN_TOL, noise=self.noise)
+        else:
+            solver.update(model, cost)
+        return solver
 
     def _warm_start(self, robot: bool, distance: float, horizon: int):
         """The excitations a re-plan starts from: this wearer's last plan to `distance` with
