@@ -22,6 +22,32 @@ nominal does not see. With ``--horizon 400 --dt 0.00125`` (0.5 s in 1.25 ms step
 started from the iLQR plan) the iLQG policy was the better one (7.5 against 77 at scale 0.5)
 but still predicted 4.5e-4. Without the constant part (``constant=0``, scale 0.05, the
 defaults otherwise, 100 throws) iLQG converges, predicts 3.6e-4 and gives 2.5e-3, iLQR 2.3e-3.
+
+Re-measured at ``--horizon 400 --dt 0.00125`` (300 throws, iLQG from 1 % excitation): iLQR
+converges (134 iterations, cost 3.7e-4); iLQG ends ``max-iterations`` (1463, 1459, 1387) and
+predicts 0.011, 0.0016, 0.00045 at scale 0.05, 0.2, 0.5 where Monte Carlo gives 39.9, 76.4,
+7.5 against iLQR's 88.5, 85.3, 75.2. Where the cost comes from (iLQR's policy, 60 throws):
+80 % of its commands are below 0.01 (48 % exactly 0), so the constant part alone excites the
+idle muscles on average; the plan run open loop and noise-free with the rectified mean
+``E max(0, u + eps)`` in place of ``u`` already ends at terminal cost 13.6 (scale 0.05) and
+10.8 (0.5), which is the open-loop (``K = 0``) Monte Carlo cost, 14.3 and 16.5. Feedback then
+makes it worse through the policy's own clip: ``K`` scaled by 0.1, 0.3, 1 gives 86, 93, 89
+(scale 0.05); the same ``K`` without the policy's clip (the arm still clips) gives 12.5, and
+``K`` on the joint states only, 99. The gains reach 7074 per unit joint state (103 on the
+activations) while the commands they act on sit near 0, so ``clip(u_bar + K dx, 0, 1)``
+passes only the positive half of each correction.
+
+Tried, not kept: iLQG on the mean of the noisy step (5-point Gauss-Hermite along each
+control's noise, exact for the muscle arm's separable activations; 25 model evaluations per
+step, 275-418 s per solve at N = 400; Monte Carlo in Rust, 300 throws of its own draws,
+the three policies paired). It removes the first effect (the plan's mean path is
+the noisy arm's) but not the second: Monte Carlo 0.51 at scale 0.05 (iLQR 86.7, iLQG 40.2)
+but 164 at 0.2 (iLQR 83.5, iLQG 75.7) and 167 at 0.5 (iLQR 74.6, iLQG 7.2), prediction
+0.016, 0.0018, 0.045; at N = 100 (iterations
+capped at 150) 5.3, 211, 75 against iLQG's 0.30, 2.7, 26.8. A prediction that agrees with
+Monte Carlo has to carry the state's spread through the policy's clip (sigma points over the
+state as well as the noise, e.g. an unscented closed-loop rollout), and the gains then have
+to pay for what the clip rectifies.
 """
 
 from __future__ import annotations
