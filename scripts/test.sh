@@ -13,8 +13,10 @@ python3 -m venv "$VENV"
 "$VENV"/bin/python -m pip install -q --upgrade pip
 # Builds goalassist._core (release) with maturin and installs the test, peer, docs and cluster (Dask) extras.
 "$VENV"/bin/python -m pip install -q -e ".[test,peers,docs,cluster]"
-# The Rust tests in the release profile the extension was built with.
-cargo test --release --workspace --exclude goalassist-py
+# The Rust tests in the release profile the extension was built with. The binding crate is in
+# the selection (it has no tests) so that its dependencies' features unify as in the maturin
+# build: nalgebra, num-traits and simba are then the extension's build, not compiled again.
+cargo test --release --workspace
 # Tests that share an expensive session fixture run in one worker (tests/conftest.py groups them).
 "$VENV"/bin/python -m pytest -q -n "$JOBS" --dist loadgroup --durations=10 "$@"
 "$VENV"/bin/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
