@@ -363,11 +363,23 @@ def test_population_estimation_counts_every_wearer_and_measures_the_untrained_go
     row = next(r for r in pop["wearers"] if r["variant"] == "paper" and r["seed"] == 0 and r["subject"] == tiny_study.subjects[0].subject)
     assert np.isclose(row["rmse_untrained"], np.sqrt(np.nanmean((first[j] - d[j]) ** 2)))
     # the interval's coverage at 2 m, recounted from the same estimates and half-width
+    # (an unbounded interval, as from a tiny study's few training throws, covers trivially: NaN)
     h = tiny_study.subjects[0].estimation.variants["paper"].interval_halfwidth
     assert h > 0 and row["interval_halfwidth"] == h
     kept = first[j][np.isfinite(first[j])]
-    assert np.isclose(row["coverage_untrained"], np.mean(np.abs(kept - d[j]) <= h))
+    expected = np.mean(np.abs(kept - d[j]) <= h) if np.isfinite(h) else np.nan
+    assert np.isclose(row["coverage_untrained"], expected, equal_nan=True)
+    assert pop["summary"]["paper"]["unbounded_intervals"] == 2 * sum(not np.isfinite(s.estimation.variants["paper"].interval_halfwidth) for s in tiny_study.subjects)
     paths = write_population([tiny_study, other], tmp_path)
     assert paths["figure"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "## Goal estimation per wearer" in paths["report"].read_text()
+    assert "## Goal estimation per wearer (summary)" in paths["report"].read_text()
     assert set(json.loads(paths["json"].read_text())["estimation"]) == set(pop["summary"])
+
+
+def test_interval_coverage_counts_the_throws_whose_interval_holds_the_goal():
+    from goalassist.study.analysis import _coverage
+
+    est = np.array([[1.1, 1.5, np.nan], [2.05, 1.0, 2.2]])
+    np.testing.assert_array_equal(_coverage(est, [1.0, 2.0], 0.25), [0.5, 2 / 3])
+    np.testing.assert_array_equal(_coverage(np.full((1, 3), np.nan), [1.0], 0.25), [np.nan])
+    np.testing.assert_array_equal(_coverage(est, [1.0, 2.0], np.inf), [np.nan, np.nan])

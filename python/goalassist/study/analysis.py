@@ -166,8 +166,11 @@ def shoot_model(result) -> dict:
 
 def _coverage(estimates, distances, halfwidth: float) -> np.ndarray:
     """Per goal, the share of throws whose interval ``estimate +/- halfwidth`` holds the goal
-    (NaN estimates, throws without features, left out; NaN if none is left)."""
+    (NaN estimates, throws without features, left out; NaN if none is left). An unbounded
+    interval (or none) covers trivially and says nothing: NaN, counted apart."""
     est = np.asarray(estimates, float)
+    if not np.isfinite(halfwidth):
+        return np.full(est.shape[0], np.nan)
     inside = np.abs(est - np.asarray(distances, float)[:, None]) <= halfwidth
     counted = np.isfinite(est).sum(axis=1)
     with np.errstate(invalid="ignore"):

@@ -338,7 +338,7 @@ def plot_learning(result: StudyResult, ax=None) -> Figure:
 
 def all_figures(result: StudyResult) -> dict:
     """Every figure of the report, by name (`goalassist.study.report.FIGURES`)."""
-    from .analysis import nan_quiet
+    from .analysis import estimation_population, nan_quiet
 
     with nan_quiet():  # an untrained variant or uncalibrated bank draws no line
         return {
@@ -348,6 +348,7 @@ def all_figures(result: StudyResult) -> dict:
             "mvc": plot_mvc(result),
             "shoot_rate": plot_shoot_rate(result),
             "learning": plot_learning(result),
+            "estimation": plot_estimation_population(estimation_population([result]), result.config.distances),
         }
 
 

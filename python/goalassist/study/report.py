@@ -39,6 +39,7 @@ FIGURES = {
     "mvc": "fig9_mvc.png",
     "shoot_rate": "shoot_rate.png",
     "learning": "learning_curves.png",
+    "estimation": "estimation_per_wearer.png",
 }
 #: Subjects above which the per-subject tables are left out (population runs).
 PER_SUBJECT_LIMIT = 6
@@ -267,6 +268,9 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
 
     # --- goal estimation
     _estimation_section(L, result, st, per_subject)
+    from .analysis import estimation_population
+
+    _population_estimation_section(L, estimation_population([result]), cfg)
 
     # --- EMG
     _mvc_section(L, result, st, per_subject)
@@ -293,6 +297,8 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
         f"(above {PER_SUBJECT_LIMIT} subjects: pooled, with the cluster-aware interval).",
         "learning": "Learning curves: the miss of every throw before the test (NR, NA familiarisation, NA, assisted familiarisation) "
         "and the wearer's belief of the robot (mass factor, assist gains) after it, per subject.",
+        "estimation": "Goal estimation per wearer: each wearer's mean estimate of its A test throws per estimator variant "
+        "(grey: the goals' order not kept) and the median over wearers.",
     }
     for name, file in FIGURES.items():
         add(captions[name])
@@ -458,7 +464,7 @@ def _iqr(s) -> str:
 
 def _population_estimation_section(L, population, cfg) -> None:
     add = L.append
-    add("## Goal estimation per wearer")
+    add("## Goal estimation per wearer (summary)")
     add("")
     add("Every wearer of every seed, per estimator variant: in how many the mean estimates of the A test throws keep the goals' "
         "order, and across wearers the median (interquartile range) of the RMSE at the goals the variant was trained on, at the "
