@@ -191,6 +191,40 @@ impl<const NX: usize, const NU: usize> BlendedPolicy<NX, NU> {
         Ok(self.bounds.clamp(&u))
     }
 
+    /// Blended command at `x` and a real phase `s` (knots, `0 <= s`): each policy's value and
+    /// local law are those of the knots `k = floor(s)` and `k + 1` mixed linearly,
+    ///
+    /// ```text
+    /// v_i(x, s) = (1 - f) v_i(x, k) + f v_i(x, k + 1),   u_i(x, s) = (1 - f) u_i(x, k) + f u_i(x, k + 1),   f = s - k
+    /// ```
+    /// (the law of knot `N - 1` is held up to `N`), then blended as in [`BlendedPolicy::control`].
+    /// At an integer phase it is `control(x, k, ..)` exactly; at `s >= N` the safe command.
+    pub fn control_at_phase(&self, x: &SVector<f64, NX>, s: f64, weights: &[f64], alphas: &mut [f64]) -> Result<SVector<f64, NU>, Error> {
+        let n_knots = self.horizon();
+        let k = s.floor();
+        let f = s - k;
+        let k = if k > 0.0 { k as usize } else { 0 };
+        if f == 0.0 || k >= n_knots {
+            return self.control(x, k, weights, alphas);
+        }
+        let n = self.len();
+        if weights.len() != n {
+            return check_bank_weights(weights, n).map(|_| self.safe_command());
+        }
+        let mut values = [0.0; MAX_POLICIES];
+        for (v, p) in values.iter_mut().zip(&self.policies) {
+            *v = (1.0 - f) * p.value_at(x, k) + f * p.value_at(x, k + 1);
+        }
+        blend_weights(&values[..n], weights, self.temperature, &mut alphas[..n])?;
+        let next = (k + 1).min(n_knots - 1);
+        let mut u = SVector::<f64, NU>::zeros();
+        for (p, a) in self.policies.iter().zip(alphas.iter()) {
+            let law = p.policy_control(x, k) * (1.0 - f) + p.policy_control(x, next) * f;
+            u += self.bounds.clamp(&law) * *a;
+        }
+        Ok(self.bounds.clamp(&u))
+    }
+
     /// Closed loop of the blended policy on `model` from `x0` over the horizon.
     pub fn rollout<M: Dynamics<NX, NU>>(&self, model: &M, x0: &SVector<f64, NX>, weights: &[f64]) -> Result<Vec<SVector<f64, NX>>, Error> {
         check_bank_weights(weights, self.len())?;

@@ -22,6 +22,18 @@
 //! a step: the reference stays continuous (a valve told to dump at once jolts the arm while
 //! the wearer brakes it), and 50 ms is short beside the PAM's 0.4 s deflation lag, so the
 //! robot lets go about as fast as its air can leave.
+//!
+//! Assist modes ([`AssistMode`], [`AssistController::with_mode`]); every mode keeps the same
+//! safety contract (faults vent, the release ramps, every command inside the actuator box):
+//! - `LbcClock` (the default, the paper's scheme): the blend at the clock step `k` above.
+//! - `LbcPhase`: the same blend read at the movement phase estimated from the measured angles
+//!   and velocities against the weights' nominal path ([`crate::phase`]; the values and local
+//!   laws of the two neighbouring knots mixed, [`BlendedPolicy::control_at_phase`]), so a
+//!   wearer faster or slower than the plan is followed; it vents once the phase reaches the
+//!   horizon. The reference path is `r_k = sum_i w_i x_i[k] / sum_i w_i` (angles and
+//!   velocities of the policies' nominals, `w` the onset's weights).
+//! - `Transparent`: from the first tick to the release the robot carries its own links
+//!   (gravity and inertia compensation, [`crate::transparent`]); no onset, goal or policy.
 
 use ilqr::models::{ArmPam, MeasuredState, StateLayout};
 use ilqr::ControlBounds;
@@ -32,12 +44,36 @@ use crate::command::Command;
 use crate::error::{invalid, Error};
 use crate::limits::{check_durations, envelope_violation, joint_jump, Violation};
 use crate::onset::{is_onset, DEFAULT_ONSET_THRESHOLD};
+use crate::phase::{Knot, PhaseEstimator};
+use crate::transparent::{AccelerationEstimate, ExoCompensation};
 use crate::weights::WeightMap;
 
 pub const N_EMG: usize = 8;
 pub const N_FEATURES: usize = 12;
 /// How long the command takes to ramp from its value at the release to 0 MPa (ms).
 pub const RELEASE_RAMP_MS: f64 = 50.0;
+
+/// What the controller commands (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AssistMode {
+    /// The blend at the clock step since the onset (the paper's scheme).
+    LbcClock,
+    /// The blend at the estimated movement phase.
+    LbcPhase,
+    /// Gravity and inertia compensation of the exoskeleton's own links.
+    Transparent(ExoCompensation),
+}
+
+impl AssistMode {
+    /// The mode's name: "lbc-clock", "lbc-phase", "transparent".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            AssistMode::LbcClock => "lbc-clock",
+            AssistMode::LbcPhase => "lbc-phase",
+            AssistMode::Transparent(_) => "transparent",
+        }
+    }
+}
 
 /// The goal estimator as a linear map on the raw features: `y = coef . psi + intercept` (m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,6 +123,8 @@ pub enum Phase {
     WaitingForOnset,
     Assisting { step: usize },
     PastHorizon,
+    /// Transparent mode before the release: compensating the robot's own links.
+    Compensating,
     /// The ball has left the hand: ramping to 0 MPa, then venting until `reset`.
     Released,
     Fault(Fault),
@@ -98,6 +136,7 @@ impl Phase {
             Phase::WaitingForOnset => "waiting-for-onset",
             Phase::Assisting { .. } => "assisting",
             Phase::PastHorizon => "past-horizon",
+            Phase::Compensating => "compensating",
             Phase::Released => "released",
             Phase::Fault(Fault::NonFiniteInput) => "fault: non-finite input",
             Phase::Fault(Fault::TimeWentBackwards) => "fault: time went backwards",
@@ -167,6 +206,12 @@ pub struct AssistController<const NX: usize = 8, const NU: usize = 2> {
     ramp_from: SVector<f64, NU>,
     /// The bank's largest nominal command per channel: the ramp never starts above it.
     planned_max: SVector<f64, NU>,
+    mode: AssistMode,
+    /// The phase filter of the trial (`LbcPhase`), and the sum of the onset's weights.
+    phase_estimator: PhaseEstimator,
+    weight_sum: f64,
+    /// Joint accelerations from the measured velocities (`Transparent`).
+    acceleration: AccelerationEstimate,
 }
 
 /// Largest nominal command of any policy of `blend`, per channel.
@@ -233,7 +278,40 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             release_time: f64::NAN,
             ramp_from: SVector::zeros(),
             planned_max,
+            mode: AssistMode::LbcClock,
+            phase_estimator: PhaseEstimator::start(),
+            weight_sum: 0.0,
+            acceleration: AccelerationEstimate::default(),
         })
+    }
+
+    /// This controller in `mode`. `Transparent` needs a command of the two PAMs (`NU = 2`);
+    /// its release ramp starts at most at the actuator's upper limit (it follows no plan).
+    pub fn with_mode(mut self, mode: AssistMode) -> Result<Self, Error> {
+        let transparent = matches!(mode, AssistMode::Transparent(_));
+        if transparent && NU != 2 {
+            return invalid("mode", format!("transparent drives two PAMs, but the bank's command has {NU} entries"));
+        }
+        self.planned_max = if transparent { self.blend.bounds().hi.map(|v| v.max(0.0)) } else { planned_max(&self.blend) };
+        self.mode = mode;
+        self.reset();
+        Ok(self)
+    }
+
+    pub fn mode(&self) -> &AssistMode {
+        &self.mode
+    }
+
+    /// The joint accelerations (rad/s^2) estimated from the measured velocities.
+    pub fn acceleration_estimate(&self) -> &Vector2<f64> {
+        self.acceleration.value()
+    }
+
+    /// The estimated movement phase (knots) and rate of the trial (`LbcPhase`, once the onset
+    /// is past).
+    pub fn phase_estimate(&self) -> Option<(f64, f64)> {
+        let assisting = matches!(self.phase, Phase::Assisting { .. } | Phase::PastHorizon | Phase::Released) && !self.onset_time.is_nan();
+        (self.mode == AssistMode::LbcPhase && assisting).then(|| (self.phase_estimator.phase(), self.phase_estimator.rate()))
     }
 
     /// Forget the trial: back to waiting for an onset, fault cleared.
@@ -252,6 +330,9 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
         self.previous = None;
         self.release_time = f64::NAN;
         self.ramp_from = SVector::zeros();
+        self.phase_estimator = PhaseEstimator::start();
+        self.weight_sum = 0.0;
+        self.acceleration = AccelerationEstimate::default();
     }
 
     /// The ball left the hand at `t` (s, the clock of `tick`): from the first tick at or after
@@ -417,9 +498,17 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
         self.previous = Some((m.q, m.qd));
         self.last_time = t;
         self.push(m.features());
+        let qdd = self.acceleration.update(t, &m.qd);
         if t >= self.release_time && self.phase != Phase::Released {
             self.phase = Phase::Released;
             self.ramp_from = self.last_command.inf(&self.planned_max);
+        }
+        if let AssistMode::Transparent(exo) = &self.mode {
+            if self.phase != Phase::Released {
+                let p = exo.pressures(&m.q, &m.qd, &qdd);
+                self.phase = Phase::Compensating;
+                return self.finish(Command::new(&SVector::<f64, NU>::from_fn(|i, _| p[i]), self.blend.bounds()));
+            }
         }
         if self.phase == Phase::WaitingForOnset && is_onset(m.qd[0], self.onset_threshold) {
             let psi = self.onset_features();
@@ -429,24 +518,18 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             }
             self.goal_estimate = Some(y);
             self.weight_map.weights(y, &mut self.weights);
+            self.weight_sum = self.weights[..self.blend.len()].iter().sum();
+            self.phase_estimator = PhaseEstimator::start();
             self.onset_time = t;
             self.phase = Phase::Assisting { step: 0 };
         }
         match self.phase {
             Phase::Assisting { .. } => {
                 let k = ((t - self.onset_time) / self.blend.dt()).round() as usize;
-                if k >= self.blend.horizon() {
-                    self.phase = Phase::PastHorizon;
-                    return self.finish(Command::vent(self.blend.bounds()));
+                match self.mode {
+                    AssistMode::LbcPhase => self.phase_tick(k, m),
+                    _ => self.clock_tick(k, m),
                 }
-                self.phase = Phase::Assisting { step: k };
-                self.fill_state(m);
-                let n = self.blend.len();
-                let Ok(u) = self.blend.control(&self.state, k, &self.weights[..n], &mut self.alphas[..n]) else {
-                    return self.fault_with(Fault::InvalidWeights);
-                };
-                let c = Command::new(&u, self.blend.bounds());
-                self.finish(c)
             }
             Phase::Released => {
                 let left = 1.0 - (t - self.release_time) / (RELEASE_RAMP_MS * 1e-3);
@@ -455,4 +538,61 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             _ => self.finish(Command::vent(self.blend.bounds())),
         }
     }
+
+    /// The blend at clock step `k` (the paper's scheme).
+    fn clock_tick(&mut self, k: usize, m: &Measurement) -> Command<NU> {
+        if k >= self.blend.horizon() {
+            self.phase = Phase::PastHorizon;
+            return self.finish(Command::vent(self.blend.bounds()));
+        }
+        self.phase = Phase::Assisting { step: k };
+        self.fill_state(m);
+        let n = self.blend.len();
+        let Ok(u) = self.blend.control(&self.state, k, &self.weights[..n], &mut self.alphas[..n]) else {
+            return self.fault_with(Fault::InvalidWeights);
+        };
+        let c = Command::new(&u, self.blend.bounds());
+        self.finish(c)
+    }
+
+    /// The blend at the phase the filter estimates at clock step `k` ([`crate::phase`]).
+    fn phase_tick(&mut self, k: usize, m: &Measurement) -> Command<NU> {
+        let horizon = self.blend.horizon();
+        let (blend, layout, sum) = (&self.blend, &self.layout, self.weight_sum);
+        let weights = &self.weights[..blend.len()];
+        let s = self.phase_estimator.update(k, &m.q, &m.qd, horizon, |j| reference_knot(blend, layout, weights, sum, j));
+        if s >= horizon as f64 {
+            self.phase = Phase::PastHorizon;
+            return self.finish(Command::vent(self.blend.bounds()));
+        }
+        self.phase = Phase::Assisting { step: s as usize };
+        self.fill_state(m);
+        let n = self.blend.len();
+        let Ok(u) = self.blend.control_at_phase(&self.state, s, &self.weights[..n], &mut self.alphas[..n]) else {
+            return self.fault_with(Fault::InvalidWeights);
+        };
+        let c = Command::new(&u, self.blend.bounds());
+        self.finish(c)
+    }
+
+    /// Knot `k` of the reference path: the policies' nominal angles and velocities, averaged
+    /// with the onset's weights.
+    pub fn reference_knot(&self, k: usize) -> Knot {
+        let weights = &self.weights[..self.blend.len()];
+        reference_knot(&self.blend, &self.layout, weights, self.weight_sum, k.min(self.blend.horizon()))
+    }
+}
+
+/// `sum_i w_i x_i[k] / sum_i w_i` on the angles and velocities at `layout` (policies of zero
+/// weight are skipped, so a single policy's path is its own exactly).
+fn reference_knot<const NX: usize, const NU: usize>(blend: &BlendedPolicy<NX, NU>, layout: &StateLayout, weights: &[f64], sum: f64, k: usize) -> Knot {
+    let (mut q, mut qd) = (Vector2::zeros(), Vector2::zeros());
+    for (p, &w) in blend.policies().iter().zip(weights) {
+        if w != 0.0 {
+            let x = p.nominal_state(k);
+            q += x.fixed_rows::<2>(layout.angles) * w;
+            qd += x.fixed_rows::<2>(layout.velocities) * w;
+        }
+    }
+    Knot { q: q / sum, qd: qd / sum }
 }

@@ -10,16 +10,20 @@ pub mod envelope;
 pub mod error;
 pub mod limits;
 pub mod onset;
+pub mod phase;
 pub mod policy;
 #[cfg(feature = "testing")]
 pub mod testing;
+pub mod transparent;
 pub mod weights;
 
 pub use blend::{bank_model, blend_weights, check_bank_weights, BlendedPolicy, DEFAULT_TEMPERATURE, MAX_POLICIES};
 pub use command::Command;
-pub use controller::{AssistController, Fault, GoalModel, LateEmg, Measurement, Phase, N_EMG, N_FEATURES};
+pub use controller::{AssistController, AssistMode, Fault, GoalModel, LateEmg, Measurement, Phase, N_EMG, N_FEATURES};
 pub use error::Error;
+pub use phase::PhaseEstimator;
 pub use policy::{PolicyArrays, PolicyTable};
+pub use transparent::{ExoCompensation, PamJoints};
 pub use weights::WeightMap;
 
 pub(crate) fn sigmoid(z: f64) -> f64 {
