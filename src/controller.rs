@@ -1,6 +1,6 @@
 //! `AssistController`: the online loop of the Rust core, one `tick` per control period.
 
-use lbc::{AssistController, BlendedPolicy, GoalModel, Measurement, WeightMap};
+use lbc::{AssistController, AssistMode, BlendedPolicy, ExoCompensation, GoalModel, Measurement, PamJoints, WeightMap};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
@@ -8,6 +8,7 @@ use crate::blend::{PyBlendedPolicy, PyWeightMap};
 use crate::convert::{raw_vector, values, vector_out};
 use crate::dispatch::{AnyController, MakeController};
 use crate::errors::{value_error, PyResultExt};
+use crate::models::PyTwoLinkArm;
 use crate::with_controller;
 
 /// The online assist loop (onset, goal estimate, weights, blend, safe command), one `tick` per control period of the bank's dt.
@@ -26,6 +27,14 @@ use crate::with_controller;
 /// `reset()`. `release(t)` (the ball left the hand at `t`) ends the assistance: the command
 /// ramps to 0 MPa over 50 ms and the phase is "released" until `reset()`. `latency_ms` and `window_ms` are at most 2000 ms. Every command is finite and
 /// inside 0-0.8 MPa.
+///
+/// `mode`: "lbc-clock" (default, the paper's scheme: the blend at the clock step since the
+/// onset), "lbc-phase" (the blend read at the movement phase an extended Kalman filter on
+/// phase and rate estimates from the measured angles and velocities against the weights'
+/// nominal path; `phase_estimate`, `phase_rate`) or "transparent" (the PAMs carry the
+/// robot's own links, gravity and inertia, from the first tick to the release; needs
+/// `exoskeleton`, the robot's links alone as a `TwoLinkArm`, and a bank planned on `ArmPam`,
+/// whose PAM joints it inverts; phase "compensating"). Every mode keeps the safety contract.
 #[pyclass(name = "AssistController", module = "goalassist._core")]
 pub struct PyAssistController {
     inner: AnyController,
@@ -37,11 +46,35 @@ struct Settings<'a> {
     weights: &'a WeightMap,
     latency_ms: f64,
     window_ms: f64,
+    mode: &'a str,
+    exoskeleton: Option<ilqr::TwoLinkArm>,
+}
+
+/// The names `mode` takes.
+const MODES: [&str; 3] = ["lbc-clock", "lbc-phase", "transparent"];
+
+impl Settings<'_> {
+    fn mode<M: PamJoints>(&self, model: &M) -> PyResult<AssistMode> {
+        match self.mode {
+            "lbc-clock" => Ok(AssistMode::LbcClock),
+            "lbc-phase" => Ok(AssistMode::LbcPhase),
+            _ => {
+                let Some(links) = self.exoskeleton else {
+                    return value_error("exoskeleton: mode 'transparent' needs the robot's links alone as a TwoLinkArm");
+                };
+                let Some(pams) = model.pam_joints() else {
+                    return value_error("blend: mode 'transparent' needs a bank planned on ArmPam (it inverts the PAM joints)");
+                };
+                Ok(AssistMode::Transparent(ExoCompensation::new(links, pams).py()?))
+            }
+        }
+    }
 }
 
 impl MakeController for Settings<'_> {
-    fn make<M: ilqr::Dynamics<NX, NU> + ilqr::models::MeasuredState, const NX: usize, const NU: usize>(&self, bank: &BlendedPolicy<NX, NU>, model: &M) -> PyResult<AssistController<NX, NU>> {
-        AssistController::for_model(bank.clone(), model, self.goal, self.weights.clone(), self.latency_ms, self.window_ms).py()
+    fn make<M: ilqr::Dynamics<NX, NU> + ilqr::models::MeasuredState + PamJoints, const NX: usize, const NU: usize>(&self, bank: &BlendedPolicy<NX, NU>, model: &M) -> PyResult<AssistController<NX, NU>> {
+        let mode = self.mode(model)?;
+        AssistController::for_model(bank.clone(), model, self.goal, self.weights.clone(), self.latency_ms, self.window_ms).and_then(|c| c.with_mode(mode)).py()
     }
 }
 
@@ -50,11 +83,28 @@ impl PyAssistController {
     /// `goal_model = (coef (12,), intercept)` maps the raw features to the goal (m);
     /// `weights` maps the goal to the blend weights.
     #[new]
-    #[pyo3(signature = (blend, goal_model, weights, latency_ms = 80.0, window_ms = 30.0))]
-    fn new(blend: &Bound<'_, PyBlendedPolicy>, goal_model: &Bound<'_, PyAny>, weights: &Bound<'_, PyWeightMap>, latency_ms: f64, window_ms: f64) -> PyResult<Self> {
+    #[pyo3(signature = (blend, goal_model, weights, latency_ms = 80.0, window_ms = 30.0, mode = "lbc-clock", exoskeleton = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        blend: &Bound<'_, PyBlendedPolicy>,
+        goal_model: &Bound<'_, PyAny>,
+        weights: &Bound<'_, PyWeightMap>,
+        latency_ms: f64,
+        window_ms: f64,
+        mode: &str,
+        exoskeleton: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let (coef, intercept): (Bound<'_, PyAny>, f64) = goal_model.extract().or_else(|_| value_error("goal_model must be a (coef, intercept) pair"))?;
         let coef = nalgebra::SVector::<f64, 12>::from_row_slice(&values(&coef, "goal_model coef", &[12])?);
-        let settings = Settings { goal: GoalModel { coef, intercept }, weights: &weights.get().inner, latency_ms, window_ms };
+        if !MODES.contains(&mode) {
+            return value_error(format!("mode must be one of {}, got {mode:?}", MODES.join(", ")));
+        }
+        let exoskeleton = match exoskeleton {
+            None => None,
+            Some(_) if mode != "transparent" => return value_error(format!("exoskeleton is used only by mode 'transparent', not {mode:?}")),
+            Some(e) => Some(e.cast::<PyTwoLinkArm>().map_err(|_| pyo3::exceptions::PyValueError::new_err("exoskeleton must be a TwoLinkArm (the robot's links alone)"))?.get().inner),
+        };
+        let settings = Settings { goal: GoalModel { coef, intercept }, weights: &weights.get().inner, latency_ms, window_ms, mode, exoskeleton };
         Ok(Self { inner: AnyController::build(&blend.get().inner, &settings)? })
     }
 
@@ -142,6 +192,22 @@ impl PyAssistController {
     #[getter]
     fn alphas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, with_controller!(&self.inner, c => c.alphas()))
+    }
+    /// The assist mode: "lbc-clock", "lbc-phase" or "transparent".
+    #[getter]
+    fn mode(&self) -> &'static str {
+        with_controller!(&self.inner, c => c.mode().as_str())
+    }
+    /// The estimated movement phase (knots of the bank, real) in mode "lbc-phase" once the
+    /// onset is past, else `None`.
+    #[getter]
+    fn phase_estimate(&self) -> Option<f64> {
+        with_controller!(&self.inner, c => c.phase_estimate()).map(|(s, _)| s)
+    }
+    /// The estimated speed relative to the plan (1 = on time) in mode "lbc-phase", else `None`.
+    #[getter]
+    fn phase_rate(&self) -> Option<f64> {
+        with_controller!(&self.inner, c => c.phase_estimate()).map(|(_, r)| r)
     }
     #[getter]
     fn latency_ticks(&self) -> usize {

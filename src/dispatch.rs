@@ -242,7 +242,7 @@ macro_rules! __linear_bank {
 
 /// Build a controller on a bank once its model's type is known.
 pub trait MakeController {
-    fn make<M: ilqr::Dynamics<NX, NU> + ilqr::models::MeasuredState, const NX: usize, const NU: usize>(
+    fn make<M: ilqr::Dynamics<NX, NU> + ilqr::models::MeasuredState + lbc::PamJoints, const NX: usize, const NU: usize>(
         &self,
         bank: &lbc::BlendedPolicy<NX, NU>,
         model: &M,

@@ -203,6 +203,21 @@ class Subject:
             damping=self.damping,
         )
 
+    def exoskeleton_arm(self) -> TwoLinkArm:
+        """The robot's links alone on this subject's joint axes (no human, no ball, no damping):
+        the model the ``"transparent"`` assist mode carries. ValueError without an exoskeleton."""
+        exo = self.exoskeleton
+        if exo is None:
+            raise ValueError("exoskeleton: this subject wears no robot (exoskeleton=None)")
+        return TwoLinkArm(
+            masses=(exo.upper_mass, exo.forearm_mass),
+            lengths=(self.upper_arm_length, self.link2_length),
+            coms=(exo.upper_com, exo.forearm_com),
+            inertias=(exo.upper_inertia, exo.forearm_inertia),
+            gravity=self.gravity,
+            damping=(0.0, 0.0),
+        )
+
     def muscle_arm(self, strength: float = 1.0, torque_gain=(1.0, 1.0), activation_ms: float | None = None, deactivation_ms: float | None = None, max_shortening_velocity: float = HUMAN_MAX_SHORTENING_VELOCITY) -> MuscleArm:
         r"""The combined arm (:meth:`arm`: human, exoskeleton links and ball) driven by six
         Hill-type muscles.
