@@ -44,6 +44,19 @@ def test_the_throw_switches_reach_the_study_config():
     assert (cfg.release, cfg.scoring, cfg.entry) == ("sensed", "geometry", "max-margin")
 
 
+def test_assist_modes_reach_the_study_config():
+    from goalassist.cli import _assist_modes, _study_config
+
+    args = build_parser().parse_args(["reproduce"])
+    assert args.assist == "lbc-clock" and _study_config(args, "reproduce", assist=_assist_modes(args.assist, "reproduce")).assist == ("lbc-clock",)
+    assert _assist_modes("lbc-clock, lbc-phase,transparent", "reproduce") == ("lbc-clock", "lbc-phase", "transparent")
+    for bad in ("emg", "lbc-phase,lbc-phase", ""):
+        with pytest.raises(SystemExit, match=r"^goalassist reproduce: error: --assist must be distinct modes among lbc-clock, lbc-phase, transparent"):
+            _assist_modes(bad, "reproduce")
+    run = build_parser().parse_args(["run", "--bank", "b.gab", "--estimator", "e.npz", "--assist", "lbc-phase"])
+    assert run.assist == "lbc-phase"
+
+
 def test_reproduce_defaults():
     args = build_parser().parse_args(["reproduce"])
     assert (args.out, args.subjects, args.throws, args.seed, args.jobs, args.estimator, args.scheduler, args.population) == ("goalassist-out", 3, 10, 0, 2, "paper", None, None)

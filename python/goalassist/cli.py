@@ -75,6 +75,17 @@ def _study_config(args, command: str, **extra):
         raise SystemExit(f"goalassist {command}: error: {_cli_names(e, options)}") from None
 
 
+def _assist_modes(text: str, command: str) -> tuple[str, ...]:
+    """``--assist lbc-clock,lbc-phase`` as a tuple of distinct known modes."""
+    from .study.config import ASSIST_MODES
+
+    modes = tuple(m.strip() for m in text.split(",") if m.strip())
+    bad = [m for m in modes if m not in ASSIST_MODES]
+    if not modes or bad or len(set(modes)) != len(modes):
+        raise SystemExit(f"goalassist {command}: error: --assist must be distinct modes among {', '.join(ASSIST_MODES)}, got {text!r}")
+    return modes
+
+
 def _seeds(text: str) -> list[int]:
     """``--seeds 0,1,2`` as a list of distinct non-negative integers."""
     try:
@@ -96,7 +107,7 @@ def _reproduce(args) -> int:
     from .study import run_studies, write_report
     from .study.engine import EngineError
 
-    config = _study_config(args, "reproduce", robot_error=args.robot_error)
+    config = _study_config(args, "reproduce", robot_error=args.robot_error, assist=_assist_modes(args.assist, "reproduce"))
     seeds = _seeds(args.seeds) if args.seeds is not None else [config.seed]
     configs = [dataclasses.replace(config, seed=s) for s in seeds]
     out = _writable_out(args.out, "reproduce")
@@ -149,6 +160,10 @@ def _print_study(result, args, out, paths) -> None:
     for b in ("A", "A5"):
         m = st["summary"][f"mvc_{b}"]
         print(f"%MVC under {b}: lower than NA in {m['lower']} of {m['pairs']} comparisons; Welch p < 0.05 in {m['lower_welch']}, after Holm {m['lower_holm']}; mean ratio {m['mean_ratio']:.2f}")
+    for e in st.get("assist_modes", ()):
+        rates = ", ".join(f"{d} m {100 * e['shoot_rate'][d]['pooled']['estimate']:.0f}% ({100 * e['shoot_rate'][d]['pooled']['low']:.0f}-{100 * e['shoot_rate'][d]['pooled']['high']:.0f})" for d in dkeys)
+        work = "; ".join(f"{who} work " + " / ".join(f"{e[f'{who}_work'][d]:.2f}" for d in dkeys) + " J (NA " + " / ".join(f"{e[f'{who}_work_na'][d]:.2f}" for d in dkeys) + ")" for who in ("robot", "wearer"))
+        print(f"Assist mode {e['mode']}{' (reference)' if e['reference'] else ''}: {rates}; %MVC / NA {e['mvc_ratio_to_na']:.2f}; {work}")
     for v in ("paper", "train123", "monotone"):
         means = np.array([[np.nan if x is None else x for x in e["variants"][v]["mean"]] for e in st["estimation"]], dtype=float)
         with warnings.catch_warnings():
@@ -494,6 +509,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--seeds", default=None, metavar="S1,S2,...", help="run the study once per root seed (overrides --seed); each in OUT/seed-S/, pooled and per seed in OUT/pooled.md")
     rep.add_argument("--order", choices=ORDERS, default=study.order, help=f"order of the distances in each block: random per subject (seeded) or fixed 1 -> 2 -> 3 m (default {study.order})")
     rep.add_argument("--no-banks", action="store_true", help="do not save the policy banks")
+    rep.add_argument("--assist", default=",".join(study.assist), metavar="MODE[,MODE...]",
+                     help="assist modes run on bank A, each as its own condition (lbc-clock: the paper's scheme, condition A, always run as the "
+                     f"reference; lbc-phase: the blend at the estimated movement phase; transparent: the robot carries its own links) (default {','.join(study.assist)})")
     rep.add_argument("--robot-error", type=float, default=study.robot_error, metavar="X",
                      help=f"scale on each simulated robot's model errors and pressure-sensor noise; 0 = the exact nominal robot (default {study.robot_error:g})")
     rep.set_defaults(func=_reproduce)

@@ -311,7 +311,7 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
     /// is past).
     pub fn phase_estimate(&self) -> Option<(f64, f64)> {
         let assisting = matches!(self.phase, Phase::Assisting { .. } | Phase::PastHorizon | Phase::Released) && !self.onset_time.is_nan();
-        (self.mode == AssistMode::LbcPhase && assisting).then(|| (self.phase_estimator.phase(), self.phase_estimator.rate()))
+        (matches!(self.mode, AssistMode::LbcPhase) && assisting).then(|| (self.phase_estimator.phase(), self.phase_estimator.rate()))
     }
 
     /// Forget the trial: back to waiting for an onset, fault cleared.

@@ -99,14 +99,23 @@ impl ExoCompensation {
 
     /// The pressure (MPa, in `[0, P_max]`) whose torque at `q`, `qd` is `tau` (see the module docs).
     pub fn pressure_for(&self, j: usize, tau: f64, q: f64, qd: f64) -> f64 {
-        let p_max = self.pams[j].p_max;
-        let passive = self.pam_torque(j, 0.0, q, qd);
-        let gain = (self.pam_torque(j, p_max, q, qd) - passive) / p_max;
+        let (passive, gain) = self.affine_torque(j, q, qd);
         if !(gain > MIN_PRESSURE_GAIN) {
             return 0.0;
         }
         let p = (tau - passive) / gain;
-        if p > 0.0 { p.min(p_max) } else { 0.0 }
+        if p > 0.0 { p.min(self.pams[j].p_max) } else { 0.0 }
+    }
+
+    /// `(tau_j(0), c_j)`: joint `j`'s torque at 0 MPa and its slope in the pressure, from one
+    /// evaluation inside the pressure range (where the torque is affine in the pressure and
+    /// its analytic slope is exact).
+    fn affine_torque(&self, j: usize, q: f64, qd: f64) -> (f64, f64) {
+        let pam = &self.pams[j];
+        let mid = 0.5 * pam.p_max;
+        let (t, f) = (pam.torque_with(&self.tondu_lopez[j], mid, q), pam.friction(mid, qd));
+        let gain = t.d_pressure + f.d_pressure;
+        (t.torque + f.torque - mid * gain, gain)
     }
 
     /// The compensating pressures at the measured state.

@@ -13,7 +13,7 @@ import numpy as np
 from ..features import FEATURE_NAMES
 from ..wearer import CHANNELS
 from . import stats
-from .config import BANKS
+from .config import BANKS, REFERENCE_MODE, mode_condition
 from .results import ALL_CONDITIONS, CONDITIONS, _key
 
 #: Conditions compared with NA by the %MVC tests.
@@ -236,6 +236,46 @@ def summary(result, rates, mvc) -> dict:
     return out
 
 
+def assist_modes(result) -> list:
+    """One entry per assist mode, the reference (``"lbc-clock"``, condition A) first, then
+    `StudyConfig.extra_modes`: per distance the pooled shoot rate with its cluster-aware
+    interval (`pooled_rates`), the exact McNemar tests against NA and against the reference
+    (the same throws' draws), the mean %MVC over subjects, throws and muscles (and NA's), and
+    the mean ratio to NA over (subject, distance, muscle) as in the %MVC summary, and the
+    robot's and the wearer's mean net joint work per throw (J) with NA's."""
+    cfg = result.config
+    na = np.array([s.na.scored for s in result.subjects])
+    ref = np.array([s.condition("A").scored for s in result.subjects])
+    na_mvc = np.array([s.na.mvc for s in result.subjects]).mean(axis=2)  # (S, D, 8)
+    out = []
+    for mode in (REFERENCE_MODE,) + cfg.extra_modes():
+        c = mode_condition(mode)
+        scored = np.array([s.condition(c).scored for s in result.subjects])
+        mvc = np.array([s.condition(c).mvc for s in result.subjects]).mean(axis=2)
+        rates = pooled_rates(scored, cfg.seed)
+        out.append({
+            "mode": mode,
+            "condition": c,
+            "reference": mode == REFERENCE_MODE,
+            "shoot_rate": {_key(d): {"pooled": rates["pooled"][j], "bootstrap": rates["pooled_bootstrap"][j], "cp": rates["pooled_cp"][j]} for j, d in enumerate(cfg.distances)},
+            "vs_na": {_key(d): stats.mcnemar_exact(na[:, j].ravel(), scored[:, j].ravel())._asdict() for j, d in enumerate(cfg.distances)},
+            "vs_reference": {_key(d): stats.mcnemar_exact(ref[:, j].ravel(), scored[:, j].ravel())._asdict() for j, d in enumerate(cfg.distances)},
+            "mvc_mean": {_key(d): float(mvc[:, j].mean()) for j, d in enumerate(cfg.distances)},
+            "mvc_mean_na": {_key(d): float(na_mvc[:, j].mean()) for j, d in enumerate(cfg.distances)},
+            "mvc_ratio_to_na": float(np.mean(mvc / na_mvc)),
+            **_work_entries(cfg, (s.condition(c) for s in result.subjects), ""),
+            **_work_entries(cfg, (s.na for s in result.subjects), "_na"),
+        })
+    return out
+
+
+def _work_entries(cfg, trials, suffix: str) -> dict:
+    """``robot_work<suffix>``, ``wearer_work<suffix>``: per distance the mean net joint work
+    per throw (J) over the subjects' `trials` and their throws."""
+    w = np.array([t.work for t in trials]).mean(axis=(0, 2))  # (D, 2)
+    return {f"{who}_work{suffix}": {_key(d): float(w[j, i]) for j, d in enumerate(cfg.distances)} for i, who in enumerate(("robot", "wearer"))}
+
+
 @contextlib.contextmanager
 def nan_quiet():
     """Silence numpy's warnings about all-NaN slices: an untrained variant (a method
@@ -255,7 +295,7 @@ def analyse(result) -> dict:
 def _analyse(result) -> dict:
     rates = shoot_rates(result)
     mvc = mvc_tests(result)
-    return {
+    out = {
         "shoot_rate": rates,
         "shoot_paired": paired_shoot_tests(result),
         "shoot_model": shoot_model(result),
@@ -266,3 +306,6 @@ def _analyse(result) -> dict:
         "summary": summary(result, rates, mvc),
         "plan_status": plan_status_counts(result),
     }
+    if result.config.extra_modes():
+        out["assist_modes"] = assist_modes(result)
+    return out

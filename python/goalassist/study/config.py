@@ -37,6 +37,19 @@ ENTRY_RULES = ("max-margin", "fixed50")
 ORDERS = ("random", "fixed")
 #: The assisted conditions and their banks.
 BANKS = ("A", "A5")
+#: The controller's assist modes (`StudyConfig.assist`, `goalassist.AssistController`'s
+#: ``mode``): the paper's blend by the clock since the onset, the same blend at the movement
+#: phase estimated online, and gravity and inertia compensation of the robot's own links.
+ASSIST_MODES = ("lbc-clock", "lbc-phase", "transparent")
+#: The mode of the paper's scheme: the reference of every comparison, run as condition "A".
+REFERENCE_MODE = "lbc-clock"
+
+
+def mode_condition(mode: str) -> str:
+    """The condition an assist mode runs as: ``"A"`` for the reference, ``"A:<mode>"`` else."""
+    if mode not in ASSIST_MODES:
+        raise ValueError(f"assist mode must be one of {ASSIST_MODES}, got {mode!r}")
+    return "A" if mode == REFERENCE_MODE else f"A:{mode}"
 #: The wide latency grid of the cross-validation (ms): 0-150 ms in 10 ms steps, so that the
 #: chosen latency can lie inside the grid (the paper's 60-100 ms is its middle).
 WIDE_LATENCIES_MS = tuple(float(x) for x in range(0, 151, 10))
@@ -122,6 +135,11 @@ class StudyConfig:
         Order of the distances within each block: ``"random"`` drawn per subject and block
         from the subject's seed (`goalassist.study.protocol.distance_order`); ``"fixed"``
         always `distances` as given (1 -> 2 -> 3 m, the old protocol; for the ablation).
+    assist : tuple of str
+        Assist modes (`ASSIST_MODES`) run on bank A with the goal estimated online, each as
+        its own condition from the same post-familiarisation wearer and the same draws
+        (`mode_condition`); ``"lbc-clock"`` is condition A itself and always runs, as the
+        reference. Written to ``results.json`` only when it is not the default.
     """
 
     n_subjects: int = 3
@@ -148,6 +166,7 @@ class StudyConfig:
     entry: str = "max-margin"
     replan: str = "converged"
     order: str = "random"
+    assist: tuple[str, ...] = (REFERENCE_MODE,)
 
     def __post_init__(self):
         put = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731 (frozen dataclass)
@@ -199,6 +218,10 @@ class StudyConfig:
             raise ValueError(f"replan must be one of {REPLAN_RULES}, got {self.replan!r}")
         wearer = dict(self.wearer.items() if isinstance(self.wearer, dict) else (tuple(p) for p in self.wearer))
         put("wearer", tuple(sorted((str(k), check_wearer_override(k, x)) for k, x in wearer.items())))
+        modes = (self.assist,) if isinstance(self.assist, str) else tuple(self.assist)
+        if not modes or len(set(modes)) != len(modes) or any(m not in ASSIST_MODES for m in modes):
+            raise ValueError(f"assist must be distinct modes among {ASSIST_MODES}, got {self.assist!r}")
+        put("assist", modes)
         spec = RobotSpec(error=self.robot_error, burden=self.robot_burden, overrides=self.robot)  # validates all three
         put("robot_error", spec.error)
         put("robot_burden", spec.burden)
@@ -220,7 +243,13 @@ class StudyConfig:
         del d["jobs"]
         d["wearer"] = dict(self.wearer)
         d["robot"] = dict(self.robot)
+        if self.assist == (REFERENCE_MODE,):
+            del d["assist"]  # the default run's results.json stays as it was
         return d
+
+    def extra_modes(self) -> tuple[str, ...]:
+        """The assist modes besides the reference (each its own condition, `mode_condition`)."""
+        return tuple(m for m in self.assist if m != REFERENCE_MODE)
 
     @classmethod
     def from_dict(cls, d: dict, jobs: int | None = 1) -> StudyConfig:

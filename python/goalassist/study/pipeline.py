@@ -18,7 +18,9 @@ paper's comparison) and the banks themselves are kept.
 
 *Stage 2* (one task per subject and bank): from the wearer's post-familiarisation snapshot,
 the test block with the online estimate (the `StudyConfig.estimator` variant) and the
-goal-given diagnostic, same draws.
+goal-given diagnostic, same draws. One more task per subject and assist mode besides the
+paper's (`StudyConfig.assist`): the same test block on bank A with the controller in that
+mode (`goalassist.AssistController`'s ``mode``), as condition ``"A:<mode>"``.
 
 Per trial the study keeps: scored, miss, the controller's online goal estimate, %MVC per
 muscle (mean of the causal %MVC envelope from the motion onset to the release), the
@@ -41,17 +43,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._core import AssistController
+from .._core import AssistController, WeightMap
 from ..emg import motion_onset
 from ..planning import plan_throw
 from ..policy_io import save_policies
 from ..wearer import CHANNELS
+from ..wearer.subject import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
-from .config import BANKS, ESTIMATORS, StudyConfig
+from .config import BANKS, ESTIMATORS, StudyConfig, mode_condition
 from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal, weight_map
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
 from .results import BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit, _key
+
+#: Where a `MuscleArmPam` state keeps the two PAM pressures.
+PRESSURES = _NQ + _NA
 
 
 def _movement(trial) -> slice:
@@ -61,8 +67,23 @@ def _movement(trial) -> slice:
         return slice(0, trial.n_samples)
 
 
-def record(condition: str, distances, rows) -> ConditionTrials:
-    """Per-trial outcomes; ``rows[i][k] = (trial, online goal estimate or None, plan status)``."""
+def joint_work(trial, span: slice, plant=None) -> np.ndarray:
+    """``(robot, wearer)``: net joint work (J, both joints summed) over `span`,
+    ``sum_k tau_k . qd_k / rate``; the robot's torque is its PAM joints' at the trial's
+    pressures, angles and speeds on `plant` (a `MuscleArmPam`), 0 without one."""
+    qd = trial.qd[span]
+    wearer = float(np.sum(trial.tau_human[span] * qd)) / trial.rate
+    if plant is None:
+        return np.array([0.0, wearer])
+    x = np.zeros((len(qd), plant.nx))
+    x[:, 0:2], x[:, 2:4], x[:, PRESSURES : PRESSURES + 2] = trial.q[span], qd, trial.pressure[span]
+    tau = np.array([plant.pam_torques(s) for s in x]).reshape(-1, 2)
+    return np.array([float(np.sum(tau * qd)) / trial.rate, wearer])
+
+
+def record(condition: str, distances, rows, plant=None) -> ConditionTrials:
+    """Per-trial outcomes; ``rows[i][k] = (trial, online goal estimate or None, plan status)``;
+    `plant`: the worn robot's plant for its joint work (None: no robot, condition NR)."""
     D, n = len(distances), len(rows[0])
     out = {
         "scored": np.zeros((D, n), dtype=bool),
@@ -71,6 +92,7 @@ def record(condition: str, distances, rows) -> ConditionTrials:
         "mvc": np.zeros((D, n, len(CHANNELS))),
         "torque": np.zeros((D, n, 2)),
         "peak_pressure": np.zeros((D, n, 2)),
+        "work": np.zeros((D, n, 2)),
         "release": np.zeros((D, n, 4)),
         "plan_status": np.empty((D, n), dtype=object),
     }
@@ -83,6 +105,7 @@ def record(condition: str, distances, rows) -> ConditionTrials:
             out["mvc"][i, k] = 100.0 * t.envelope[2 * span.start :].mean(axis=0)
             out["torque"][i, k] = np.abs(t.tau_human[span]).mean(axis=0)
             out["peak_pressure"][i, k] = t.pressure.max(axis=0)
+            out["work"][i, k] = joint_work(t, span, plant)
             out["release"][i, k] = np.concatenate([t.q[-1], t.qd[-1]])
             if est is not None:
                 out["goal_estimate"][i, k] = est
@@ -212,8 +235,8 @@ def prepare_task(index: int, seed: int, config: StudyConfig) -> dict:
     fallbacks = {} if refusals[cfg.estimator] is None else {f"estimator {cfg.estimator}": "the goal estimator cannot be trained: " + refusals[cfg.estimator]}
     return {
         "nr": record("NR", cfg.distances, nr),
-        "na": record("NA", cfg.distances, na),
-        "training": record("training", known_goals, [by_goal[g] for g in known_goals]),
+        "na": record("NA", cfg.distances, na, s.wearer.plant),
+        "training": record("training", known_goals, [by_goal[g] for g in known_goals], s.wearer.plant),
         "features_known": f_known,
         "features_na": f_na,
         "holdout": (tuple(known_goals), hold_mean, hold_rmse),
@@ -250,8 +273,8 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
             goals=cfg.bank(bank),
             weights=np.array([s.wmaps[bank](d) if s.wmaps[bank] is not None else np.full(len(cfg.bank(bank)), np.nan) for d in cfg.distances]),
             belief=np.array([belief["exo_mass"], belief["assist_gain_shoulder"], belief["assist_gain_elbow"]]),
-            trials=record(bank, cfg.distances, rows),
-            known_goal=record(f"{bank}-known", cfg.distances, known),
+            trials=record(bank, cfg.distances, rows, s.wearer.plant),
+            known_goal=record(f"{bank}-known", cfg.distances, known, s.wearer.plant),
         )
     }
     if bank == "A":
@@ -263,12 +286,28 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
     return out
 
 
-def _online_controller(s: Setup, bank: str, fit: dict):
-    """The method's online controller for `bank` with estimator `fit`; `ZeroPressure` when
-    the bank is uncalibrated or the estimator untrained (the method cannot assist then)."""
+def _online_controller(s: Setup, bank: str, fit: dict, mode: str = "lbc-clock"):
+    """The method's online controller for `bank` with estimator `fit` in assist `mode`;
+    `ZeroPressure` when a blending mode has no calibrated bank or no trained estimator (the
+    method cannot assist then). ``"transparent"`` needs neither: it carries the robot's
+    links (`Subject.exoskeleton_arm`) with the bank's PAM joints."""
+    if mode == "transparent":
+        goal = (np.zeros(12), float(s.config.bank(bank)[0]))
+        return AssistController(s.banks[bank], goal_model=goal, weights=s.wmaps[bank] if s.wmaps[bank] is not None else WeightMap.sigmoid(1.0, 0.0), mode=mode, exoskeleton=s.body.exoskeleton_arm())
     if s.wmaps[bank] is None or not np.isfinite(fit["intercept"]):
         return ZeroPressure()
-    return AssistController(s.banks[bank], goal_model=(fit["coef"], fit["intercept"]), weights=weight_map(fit, bank, s.wmaps[bank]), latency_ms=fit["latency_ms"], window_ms=fit["window_ms"])
+    return AssistController(s.banks[bank], goal_model=(fit["coef"], fit["intercept"]), weights=weight_map(fit, bank, s.wmaps[bank]), latency_ms=fit["latency_ms"], window_ms=fit["window_ms"], mode=mode)
+
+
+def mode_task(index: int, seed: int, config: StudyConfig, mode: str, prepared: dict) -> ConditionTrials:
+    """Stage 2 of one subject and assist mode: the test block on bank A with the online
+    estimate and the controller in `mode`, from the post-familiarisation snapshot."""
+    s = Setup(index, seed, config)
+    s.restore(prepared["snapshot"])
+    condition = mode_condition(mode)
+    # The distances in condition A's order: the same wearer, draws and learning path as A.
+    rows = s.block(config.distances, condition=condition, order_of="A", assist=_online_controller(s, "A", prepared["fits"][config.estimator], mode))
+    return record(condition, config.distances, rows, s.wearer.plant)
 
 
 # --- the study ---------------------------------------------------------------------------------
@@ -319,12 +358,16 @@ def run_studies(configs, progress: bool = True, scheduler: str | None = None) ->
                 for b in BANKS:
                     stage2.append((bank_task, (i, seeds[c][i], cfg, b, prepared[c, i])))
                     where.append((c, i, b))
+                for m in cfg.extra_modes():
+                    stage2.append((mode_task, (i, seeds[c][i], cfg, m, prepared[c, i])))
+                    where.append((c, i, m))
         done2 = dict(zip(where, eng.map(stage2, desc="stage 2: assisted test blocks")))
     results = []
     for c, cfg in enumerate(configs):
         subjects, bank_files, fallbacks = [], {}, []
         for i in range(cfg.n_subjects):
-            subjects.append(_assemble(cfg, i, seeds[c][i], prepared[c, i], pol[c, i], {b: done2[c, i, b] for b in BANKS}))
+            modes = {m: done2[c, i, m] for m in cfg.extra_modes()}
+            subjects.append(_assemble(cfg, i, seeds[c][i], prepared[c, i], pol[c, i], {b: done2[c, i, b] for b in BANKS}, modes))
             bank_files.update(pol[c, i]["bank_files"])
             reasons = {**pol[c, i]["fallbacks"], **prepared[c, i]["fallbacks"]}
             fallbacks += [{"subject": f"S{i + 1}", "seed": seeds[c][i], "what": what, "reason": why} for what, why in reasons.items()]
@@ -332,7 +375,7 @@ def run_studies(configs, progress: bool = True, scheduler: str | None = None) ->
     return results
 
 
-def _assemble(cfg, i, seed, prep, pol, banks) -> SubjectResult:
+def _assemble(cfg, i, seed, prep, pol, banks, modes) -> SubjectResult:
     tests = banks["A"]["variant_tests"]
     variants = {}
     for name, f in prep["fits"].items():
@@ -363,4 +406,5 @@ def _assemble(cfg, i, seed, prep, pol, banks) -> SubjectResult:
         na=prep["na"],
         estimation=estimation,
         banks={b: banks[b]["bank"] for b in BANKS},
+        modes=modes,
     )

@@ -162,13 +162,14 @@ class Setup:
     def order(self, distances, *, session: int, condition: str) -> list:
         return distance_order(self.seed, self.config, distances, session=session, condition=condition)
 
-    def block(self, distances, *, condition: str, session: int = TEST_SESSION, assist=None, robot=True, learn=True, on_throw=None):
+    def block(self, distances, *, condition: str, session: int = TEST_SESSION, assist=None, robot=True, learn=True, on_throw=None, order_of: str | None = None):
         """`throws` throws at each distance, ``k = 0..n-1``, the distances visited in the
-        subject's order for this block (`distance_order`); `assist` may be a callable
+        subject's order for this block (`distance_order`; that of condition `order_of` when
+        given, e.g. an assist mode's block in condition A's order); `assist` may be a callable
         ``d -> controller``. Rows come back in the order of `distances`, each throw as
         ``(trial, online goal estimate or None, plan status)``."""
         rows = {}
-        for d in self.order(distances, session=session, condition=condition):
+        for d in self.order(distances, session=session, condition=condition if order_of is None else order_of):
             ctrl = assist(d) if callable(assist) and not hasattr(assist, "tick") else assist
             row = []
             for k in range(self.config.throws):

@@ -261,6 +261,8 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
     prow = [(sub, f"{d} m", _pct(r["NA"][j]), _pct(r["A"][j])) for sub, r in PAPER_SHOOT_RATE.items() for j, d in enumerate((1, 2, 3))]
     L.extend(_table(["paper subject", "distance", "NA", "A"], prow))
 
+    _modes_section(L, result, st)
+
     # --- goal estimation
     _estimation_section(L, result, st, per_subject)
 
@@ -312,6 +314,33 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
 
 def _plural(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def _modes_section(L, result, st) -> None:
+    """The assist modes side by side, the paper's scheme (lbc-clock, condition A) the
+    reference row; only when the run chose modes besides it."""
+    modes = st.get("assist_modes")
+    if not modes:
+        return
+    add = L.append
+    dkeys = [f"{d:g}" for d in result.config.distances]
+    add("## Assist modes (bank A, goal estimated online; lbc-clock is the paper's scheme and the reference row)")
+    add("")
+    add("Each mode ran the same test block from the same wearer state with the same random draws. Shoot rate pooled over "
+        "the simulated subjects with its 95 % cluster-aware interval; scored only with the mode / only with lbc-clock, "
+        "exact McNemar p; mean %MVC over subjects, throws and the eight muscles, and its mean ratio to NA; the robot's and the "
+        "wearer's mean net joint work per throw (J, both joints, motion onset to release) at each distance.")
+    add("")
+    per_d = " / ".join(f"{d} m" for d in dkeys)
+    header = ["mode"] + [f"{d} m" for d in dkeys] + [f"vs lbc-clock {d} m" for d in dkeys] + [f"%MVC {d} m" for d in dkeys] + ["%MVC / NA", f"robot work J ({per_d})", f"wearer work J ({per_d})"]
+    work = lambda e, who, na="": " / ".join(_f(e[f"{who}_work{na}"][d]) for d in dkeys)  # noqa: E731
+    rows = []
+    for e in modes:
+        vs = ["reference" if e["reference"] else f"{t['only_b']} / {t['only_a']}, p {_p(t['p'])}" for t in (e["vs_reference"][d] for d in dkeys)]
+        rows.append([e["mode"]] + [_rate(e["shoot_rate"][d]["pooled"]) for d in dkeys] + vs + [_f(e["mvc_mean"][d], ".1f") for d in dkeys] + [_f(e["mvc_ratio_to_na"]), work(e, "robot"), work(e, "wearer")])
+    na = modes[0]
+    rows.append(["NA (no assist)"] + [_rate(st["shoot_rate"]["NA"]["pooled"][j]) for j in range(len(dkeys))] + [""] * len(dkeys) + [_f(na["mvc_mean_na"][d], ".1f") for d in dkeys] + ["1.00", work(na, "robot", "_na"), work(na, "wearer", "_na")])
+    L.extend(_table(header, rows))
 
 
 def _ci(r) -> str:

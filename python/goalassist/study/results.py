@@ -62,6 +62,11 @@ class ConditionTrials:
         The wearer's mean absolute joint torque (N m) over the same span.
     peak_pressure : ndarray, shape (D, n, 2)
         Largest PAM pressure (MPa).
+    work : ndarray, shape (D, n, 2)
+        Net joint work per throw (J, both joints summed) of the robot (its PAM joints'
+        torque: force, bladder and friction; 0 without the robot) and of the wearer (its
+        muscles), ``sum_k tau_k . qd_k dt`` from the motion onset to the release. Empty
+        (shape (0, 0, 2)) in a ``results.json`` written before it was kept.
     release : ndarray, shape (D, n, 4)
         Release state ``q1, q2`` (rad), ``qd1, qd2`` (rad/s).
     plan_status : ndarray of str, shape (D, n)
@@ -79,6 +84,7 @@ class ConditionTrials:
     peak_pressure: np.ndarray
     release: np.ndarray
     plan_status: np.ndarray
+    work: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))
 
     @property
     def plans_not_converged(self) -> int:
@@ -252,6 +258,9 @@ class SubjectResult:
     nr, na : ConditionTrials
     estimation : Estimation
     banks : dict of str to BankResult
+    modes : dict of str to ConditionTrials
+        The assist modes besides the reference (``StudyConfig.extra_modes``), by mode name:
+        bank A, goal estimated online, from the same wearer state and draws as condition A.
     """
 
     subject: str
@@ -267,13 +276,17 @@ class SubjectResult:
     na: ConditionTrials
     estimation: Estimation
     banks: dict
+    modes: dict = field(default_factory=dict)
 
     def condition(self, name: str) -> ConditionTrials:
-        """The test trials of a condition in `ALL_CONDITIONS`."""
+        """The test trials of a condition in `ALL_CONDITIONS`, or of an assist mode's
+        (``"A:<mode>"``, `goalassist.study.config.mode_condition`)."""
         if name == "NR":
             return self.nr
         if name == "NA":
             return self.na
+        if name.startswith("A:") and name[2:] in self.modes:
+            return self.modes[name[2:]]
         if name in self.banks:
             return self.banks[name].trials
         if name.endswith("-known") and name[: -len("-known")] in self.banks:
@@ -341,7 +354,7 @@ class StudyResult:
             "conditions": list(ALL_CONDITIONS),
             "condition_labels": dict(CONDITION_LABELS),
             "trajectory_columns": list(TRAJECTORY_COLUMNS),
-            "subjects": [_jsonable(s) for s in self.subjects],
+            "subjects": [_subject_json(s) for s in self.subjects],
             "fallbacks": _jsonable(self.fallbacks),
             "statistics": self.stats(),
         }
@@ -384,6 +397,15 @@ def write_atomic(path: Path, text: str) -> Path:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def _subject_json(s: SubjectResult) -> dict:
+    """A subject as JSON; without assist modes besides the reference, no ``modes`` key (the
+    default run's ``results.json`` is as it was)."""
+    d = _jsonable(s)
+    if not s.modes:
+        del d["modes"]
+    return d
 
 
 def _key(d: float) -> str:
@@ -430,6 +452,8 @@ def _build(cls, d):
     hints = _HINTS.setdefault(cls, typing.get_type_hints(cls))
     kwargs = {}
     for f in dataclasses.fields(cls):
+        if f.name not in d and f.default_factory is not dataclasses.MISSING:
+            continue
         x, t = d[f.name], hints[f.name]
         if t is np.ndarray:
             x = _array(x)
@@ -441,6 +465,8 @@ def _build(cls, d):
             x = {k: (list(e) if k == "condition" else _array(e)) for k, e in x.items()}
         elif cls is SubjectResult and f.name == "banks":
             x = {k: _build(BankResult, e) for k, e in x.items()}
+        elif cls is SubjectResult and f.name == "modes":
+            x = {k: _build(ConditionTrials, e) for k, e in x.items()}
         elif cls is Estimation and f.name == "variants":
             x = {k: _build(VariantFit, e) for k, e in x.items()}
         elif dataclasses.is_dataclass(t):
