@@ -190,6 +190,27 @@ def test_the_release_marker_ends_the_assistance(files, tmp_path):
     assert np.max(np.abs(dq - trapezoid)) < 5e-3
 
 
+@pytest.mark.parametrize("mode", ["lbc-phase", "transparent"])
+def test_each_assist_mode_runs_end_to_end_over_loopback(files, tmp_path, mode):
+    """`goalassist run --assist MODE` against the stand-in over LSL: the session ends cleanly,
+    every command is inside 0-0.8 MPa, the recording says which mode ran, the controller was in
+    that mode's phase ("assisting" by the estimated phase, or "compensating") and pushed
+    pressure, and the release marker ramped it to 0 MPa."""
+    bank, est_path = files
+    sw, run = session(str(tmp_path), bank, est_path, wearer_args=["--distances", "2", "--throws", "1"], run_args=["--timeout-ms", "200", "--assist", mode])
+    assert sw.wait() == 0, sw.text
+    assert run.wait() == 0, run.text
+    assert "released (release marker at t = " in run.text, run.text
+    rec = load_recording(tmp_path / "rec.h5")
+    _assert_safe(rec)
+    assert rec.meta["assist"] == mode
+    c = rec.commands
+    active = c["phase"] == PHASE_CODE["assisting" if mode == "lbc-phase" else "compensating"]
+    assert active.sum() > 100 and max(c["u1"][active].max(), c["u2"][active].max()) > 0.01
+    last = c["phase"] == PHASE_CODE["released"]
+    assert last.sum() > 0 and c["u1"][np.flatnonzero(last)[-1]] == 0 and c["u2"][np.flatnonzero(last)[-1]] == 0
+
+
 def test_a_joint_jump_faults(files, tmp_path):
     # One robot sample with both angles 1 rad off and the velocities unchanged (a glitching
     # encoder, or the old stand-in's one-sample return to rest): impossible, so it vents.

@@ -111,7 +111,8 @@ def _run(args) -> int:
         subject = bank.policies[0].subject
         goals = bank_goals(bank)
         wmap = calibrate_weights(bank, subject, goal_range=(goals[0], goals[-1]))
-        ctrl = AssistController(bank, goal_model=est.to_linear(), weights=wmap, latency_ms=latency, window_ms=window)
+        exo = subject.exoskeleton_arm() if args.assist == "transparent" else None
+        ctrl = AssistController(bank, goal_model=est.to_linear(), weights=wmap, latency_ms=latency, window_ms=window, mode=args.assist, exoskeleton=exo)
     except (AttributeError, ValueError) as e:
         raise _fail("run", _flagged(e)) from None
     specs = _specs(args)
@@ -127,6 +128,7 @@ def _run(args) -> int:
             "goal_model": {"coef": est.to_linear()[0].tolist(), "intercept": est.to_linear()[1]},
             "latency_ms": latency,
             "window_ms": window,
+            "assist": args.assist,
             "timeout_ms": args.timeout_ms,
             "bank": os.path.abspath(args.bank),
             "estimator": os.path.abspath(args.estimator),
@@ -305,6 +307,9 @@ def add_commands(sub) -> None:
     run.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (default: run until stopped)")
     run.add_argument("--throws", type=int, default=0, help="stop after this many assisted throws (default: no limit)")
     run.add_argument("--latency-ms", type=float, default=None, help="feature latency (default: the estimator's)")
+    run.add_argument("--assist", choices=("lbc-clock", "lbc-phase", "transparent"), default="lbc-clock",
+                     help="assist mode: the paper's blend by the clock since the onset (default), the blend at the estimated movement phase, "
+                     "or transparent (the robot carries its own links: gravity and inertia compensation)")
     run.add_argument("--window-ms", type=float, default=None, help="feature window (default: the estimator's)")
     run.add_argument("--emg-max", type=float, nargs=8, default=None, metavar="V", help="MVC amplitudes (V) if the estimator file has none")
     run.add_argument("--no-markers", action="store_true", help="do not look for a marker stream (trials then restart after 200 ms of rest)")
