@@ -1,8 +1,9 @@
 //! One control tick: an LBC blend of two ArmPam policies, and a full `AssistController::tick`
+//! in each assist mode (lbc-clock, lbc-phase, transparent)
 //! (criterion reports the median; p99.9 comes from `tick_latency`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use goalassist_benches::{controller, measurement, throw_bank};
+use goalassist_benches::{controller_in, measurement, throw_bank};
 use nalgebra::SVector;
 use std::hint::black_box;
 
@@ -19,30 +20,32 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    // Controller in its assisting phase (onset detected, blending every tick): the rest ticks
-    // that lead up to each onset are run outside the timed part.
-    let mut ctrl = controller();
-    let (rest, moving) = (measurement(false), measurement(true));
-    c.bench_function("controller_tick", |b| {
-        b.iter_custom(|iters| {
-            let mut total = std::time::Duration::ZERO;
-            let mut done = 0u64;
-            while done < iters {
-                ctrl.reset();
-                for j in 0..120 {
-                    ctrl.tick(j as f64 * 1e-3, &rest);
+    // Controller in its assisting phase (onset detected, blending every tick), one bench per
+    // assist mode: the rest ticks that lead up to each onset are run outside the timed part.
+    for (name, mode) in [("controller_tick", "lbc-clock"), ("controller_tick_lbc_phase", "lbc-phase"), ("controller_tick_transparent", "transparent")] {
+        let mut ctrl = controller_in(mode);
+        let (rest, moving) = (measurement(false), measurement(true));
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                let mut done = 0u64;
+                while done < iters {
+                    ctrl.reset();
+                    for j in 0..120 {
+                        ctrl.tick(j as f64 * 1e-3, &rest);
+                    }
+                    let n = (iters - done).min(399);
+                    let t0 = std::time::Instant::now();
+                    for j in 0..n {
+                        black_box(ctrl.tick(0.12 + j as f64 * 1e-3, black_box(&moving)));
+                    }
+                    total += t0.elapsed();
+                    done += n;
                 }
-                let n = (iters - done).min(399);
-                let t0 = std::time::Instant::now();
-                for j in 0..n {
-                    black_box(ctrl.tick(0.12 + j as f64 * 1e-3, black_box(&moving)));
-                }
-                total += t0.elapsed();
-                done += n;
-            }
-            total
-        })
-    });
+                total
+            })
+        });
+    }
 }
 
 criterion_group!(benches, bench);
