@@ -30,7 +30,7 @@ def tiny_study():
 #: Session and module fixtures that take seconds to minutes to build: under pytest-xdist
 #: (``--dist loadgroup``, scripts/test.sh) every test that uses one runs in the same worker,
 #: so each is built once per run rather than once per worker.
-EXPENSIVE = ("tiny_study",)
+EXPENSIVE = ("tiny_study", "modes_study")
 #: Modules whose tests run one after another in one worker: the live-loop sessions (two
 #: real-time processes each, and one bank and estimator per module), which two at a time
 #: would only slow each other down.
