@@ -13,7 +13,7 @@ import numpy as np
 from ..features import FEATURE_NAMES
 from ..wearer import CHANNELS
 from . import stats
-from .config import BANKS
+from .config import BANKS, REFERENCE_MODE, mode_condition
 from .results import ALL_CONDITIONS, CONDITIONS, _key
 
 #: Conditions compared with NA by the %MVC tests.
@@ -251,6 +251,46 @@ def summary(result, rates, mvc) -> dict:
     return out
 
 
+def assist_modes(result) -> list:
+    """One entry per assist mode, the reference (``"lbc-clock"``, condition A) first, then
+    `StudyConfig.extra_modes`: per distance the pooled shoot rate with its cluster-aware
+    interval (`pooled_rates`), the exact McNemar tests against NA and against the reference
+    (the same throws' draws), the mean %MVC over subjects, throws and muscles (and NA's), and
+    the mean ratio to NA over (subject, distance, muscle) as in the %MVC summary, and the
+    robot's and the wearer's mean net joint work per throw (J) with NA's."""
+    cfg = result.config
+    na = np.array([s.na.scored for s in result.subjects])
+    ref = np.array([s.condition("A").scored for s in result.subjects])
+    na_mvc = np.array([s.na.mvc for s in result.subjects]).mean(axis=2)  # (S, D, 8)
+    out = []
+    for mode in (REFERENCE_MODE,) + cfg.extra_modes():
+        c = mode_condition(mode)
+        scored = np.array([s.condition(c).scored for s in result.subjects])
+        mvc = np.array([s.condition(c).mvc for s in result.subjects]).mean(axis=2)
+        rates = pooled_rates(scored, cfg.seed)
+        out.append({
+            "mode": mode,
+            "condition": c,
+            "reference": mode == REFERENCE_MODE,
+            "shoot_rate": {_key(d): {"pooled": rates["pooled"][j], "bootstrap": rates["pooled_bootstrap"][j], "cp": rates["pooled_cp"][j]} for j, d in enumerate(cfg.distances)},
+            "vs_na": {_key(d): stats.mcnemar_exact(na[:, j].ravel(), scored[:, j].ravel())._asdict() for j, d in enumerate(cfg.distances)},
+            "vs_reference": {_key(d): stats.mcnemar_exact(ref[:, j].ravel(), scored[:, j].ravel())._asdict() for j, d in enumerate(cfg.distances)},
+            "mvc_mean": {_key(d): float(mvc[:, j].mean()) for j, d in enumerate(cfg.distances)},
+            "mvc_mean_na": {_key(d): float(na_mvc[:, j].mean()) for j, d in enumerate(cfg.distances)},
+            "mvc_ratio_to_na": float(np.mean(mvc / na_mvc)),
+            **_work_entries(cfg, (s.condition(c) for s in result.subjects), ""),
+            **_work_entries(cfg, (s.na for s in result.subjects), "_na"),
+        })
+    return out
+
+
+def _work_entries(cfg, trials, suffix: str) -> dict:
+    """``robot_work<suffix>``, ``wearer_work<suffix>``: per distance the mean net joint work
+    per throw (J) over the subjects' `trials` and their throws."""
+    w = np.array([t.work for t in trials]).mean(axis=(0, 2))  # (D, 2)
+    return {f"{who}_work{suffix}": {_key(d): float(w[j, i]) for j, d in enumerate(cfg.distances)} for i, who in enumerate(("robot", "wearer"))}
+
+
 @contextlib.contextmanager
 def nan_quiet():
     """Silence numpy's warnings about all-NaN slices: an untrained variant (a method
@@ -270,7 +310,7 @@ def analyse(result) -> dict:
 def _analyse(result) -> dict:
     rates = shoot_rates(result)
     mvc = mvc_tests(result)
-    return {
+    out = {
         "shoot_rate": rates,
         "shoot_paired": paired_shoot_tests(result),
         "shoot_model": shoot_model(result),
@@ -281,6 +321,9 @@ def _analyse(result) -> dict:
         "summary": summary(result, rates, mvc),
         "plan_status": plan_status_counts(result),
     }
+    if result.config.extra_modes():
+        out["assist_modes"] = assist_modes(result)
+    return out
 
 
 def _nanmean_or_nan(x: np.ndarray) -> float:
@@ -296,8 +339,8 @@ def estimation_population(results) -> dict:
     variant trained on every goal, the hold-one-goal-out RMSE stands for the untrained ones),
     the chosen latency, the spread (within-wearer SD of the estimate, averaged over goals),
     the 90 % interval's half-width and its coverage of the A test throws at the trained and
-    at the untrained goals (a variant trained on every goal has no untrained one: NaN). The summary gives counts and the median with its interquartile range across
-    wearers; untrained variants (a method fallback) count as not ordered and stay NaN.
+    at the untrained goals (a variant trained on every goal has no untrained one: NaN). The
+    summary gives counts and the median with its interquartile range across wearers; untrained variants (a method fallback) count as not ordered and stay NaN.
     """
     from .estimation import variant_goals
 
