@@ -340,7 +340,8 @@ def estimation_population(results) -> dict:
     the chosen latency, the spread (within-wearer SD of the estimate, averaged over goals),
     the 90 % interval's half-width and its coverage of the A test throws at the trained and
     at the untrained goals (a variant trained on every goal has no untrained one: NaN). The
-    summary gives counts and the median with its interquartile range across wearers; untrained variants (a method fallback) count as not ordered and stay NaN.
+    summary gives counts and the median with its interquartile range across wearers;
+    untrained variants (a method fallback) count as not ordered and stay NaN.
     """
     from .estimation import variant_goals
 
