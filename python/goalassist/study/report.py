@@ -272,7 +272,7 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
     _estimation_section(L, result, st, per_subject)
     from .analysis import estimation_population
 
-    _population_estimation_section(L, estimation_population([result]), cfg)
+    _population_estimation_section(L, estimation_population([result]), cfg, FIGURES["estimation"])
 
     # --- EMG
     _mvc_section(L, result, st, per_subject)
@@ -473,7 +473,7 @@ def write_population(results, out, *, elapsed: float | None = None) -> dict:
     add(f"Method fallbacks (controller at 0 MPa; the subjects stay in the analysis): {data['fallbacks']} in all; "
         + "; ".join(f"seed {sd}: {len(v['fallbacks'])}" + (" (" + ", ".join(f"{e['subject']} {e['what']}" for e in v["fallbacks"]) + ")" if v["fallbacks"] else "") for sd, v in data["per_seed"].items()) + ".")
     add("")
-    _population_estimation_section(L, population, cfg)
+    _population_estimation_section(L, population, cfg, "estimation_population.png")
     if elapsed is not None:
         add(f"Wall time {elapsed:.0f} s.")
         add("")
@@ -491,14 +491,14 @@ def _iqr(s) -> str:
     return "n/a" if s is None else f"{_f(s['median'])} ({_f(s['q1'])}-{_f(s['q3'])})"
 
 
-def _population_estimation_section(L, population, cfg) -> None:
+def _population_estimation_section(L, population, cfg, figure: str) -> None:
     add = L.append
     add("## Goal estimation per wearer (summary)")
     add("")
     add("Every wearer of every seed, per estimator variant: in how many the mean estimates of the A test throws keep the goals' "
         "order, and across wearers the median (interquartile range) of the RMSE at the goals the variant was trained on, at the "
         "others (`paper`: " + ", ".join(f"{d:g}" for d in cfg.distances if d not in cfg.train_goals) + " m; variants trained on every "
-        "goal: hold-one-goal-out), the chosen latency and the within-wearer SD of the estimate (`estimation_population.png`).")
+        "goal: hold-one-goal-out), the chosen latency and the within-wearer SD of the estimate (`" + figure + "`).")
     add("")
     rows = [[v, f"{s['ordered']} / {s['wearers']}", f"{s['trained']} / {s['wearers']}", _iqr(s["rmse_trained"]), _iqr(s["rmse_untrained"]), _iqr(s["latency_ms"]), _iqr(s["spread"])] for v, s in population["summary"].items()]
     L.extend(_table(["variant", "order kept", "trained", "RMSE trained goals (m)", "RMSE untrained goals (m)", "latency (ms)", "spread (SD, m)"], rows))
