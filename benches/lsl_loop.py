@@ -37,7 +37,7 @@ def main():
     args = ap.parse_args()
     from lsl_helpers import make_bank_and_estimator, names
 
-    from goalassist.lsl import load_recording
+    from goalassist.recordings import load_recording
 
     tmp = args.keep or tempfile.mkdtemp()
     os.makedirs(tmp, exist_ok=True)
@@ -63,7 +63,7 @@ def main():
     stats = json.load(open(stats_path))
     rec = load_recording(rec_path)
     c = rec.commands
-    from goalassist.lsl.loop import PHASE_CODE
+    from goalassist.realtime.loop import PHASE_CODE
 
     # Commands that answer a robot sample while armed (a latched fault vents on its own clock).
     ans = (c["robot_index"] >= 0) & (c["phase"] != PHASE_CODE["fault"])

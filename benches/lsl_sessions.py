@@ -30,8 +30,8 @@ sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 def one_session(folder, bank, est, realtime: bool) -> dict:
     from lsl_helpers import Proc, names
 
-    from goalassist.lsl import load_recording
-    from goalassist.lsl.loop import PHASE_CODE
+    from goalassist.recordings import load_recording
+    from goalassist.realtime.loop import PHASE_CODE
 
     n = names()
     rt = ["--realtime"] if realtime else []

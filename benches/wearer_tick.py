@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 from goalassist import _core
 from goalassist.wearer.subject import ThrowRun
 
@@ -28,7 +29,7 @@ def throw_setups(n: int) -> list[dict]:
     made, start = [], ThrowRun._start
     ThrowRun._start = staticmethod(lambda setup: made.append(setup) or start(setup))
     try:
-        w = ga.SimulatedSubject(seed=0)
+        w = SimulatedSubject(seed=0)
         for k in range(n):
             w.start_throw(2.0, k)
     finally:

@@ -13,8 +13,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 
-wearer = ga.SimulatedSubject(seed=0)
+wearer = SimulatedSubject(seed=0)
 print(wearer)
 train = wearer.throw_trials(distances=(1.0, 3.0), n=10)
 test = wearer.throw_trials(distances=(2.0,), n=6, session=1)

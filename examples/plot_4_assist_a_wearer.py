@@ -12,8 +12,9 @@ before it, and blends the policies. The wearer throws to 2 m with and without as
 import numpy as np
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 
-wearer = ga.SimulatedSubject(seed=0)
+wearer = SimulatedSubject(seed=0)
 body = wearer.body  # the wearer's own arm, exoskeleton and ball
 bank = ga.BlendedPolicy([ga.plan_throw(body, ga.ThrowTask(distance=d)) for d in (1.0, 3.0)])
 wmap = ga.calibrate_weights(bank, body)

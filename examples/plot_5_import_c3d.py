@@ -17,9 +17,10 @@ import ezc3d
 import numpy as np
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 
 folder = Path(tempfile.mkdtemp())
-wearer = ga.SimulatedSubject(seed=2)
+wearer = SimulatedSubject(seed=2)
 throw = wearer.throw(3.0)
 
 # Write it as a lab's system would: angles in degrees as points at 1 kHz, EMG in mV as

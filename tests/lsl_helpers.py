@@ -11,6 +11,7 @@ import time
 import uuid
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 
 SEED = 0
 LATENCY_MS, WINDOW_MS = 80.0, 30.0
@@ -18,7 +19,7 @@ LATENCY_MS, WINDOW_MS = 80.0, 30.0
 
 def make_bank_and_estimator(folder):
     """A 1 m + 3 m bank for the wearer's body and an estimator trained offline on its throws."""
-    w = ga.SimulatedSubject(seed=SEED)
+    w = SimulatedSubject(seed=SEED)
     bank = ga.BlendedPolicy([ga.plan_throw(w.body, ga.ThrowTask(distance=d)) for d in (1.0, 3.0)])
     bank_path = os.path.join(folder, "bank.gab")
     ga.save_policies(bank_path, bank)

@@ -7,6 +7,7 @@ import pytest
 from PIL import Image
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 from goalassist.animation import throw_record
 from goalassist.cli import main
 from goalassist.throw import hand_position
@@ -19,7 +20,7 @@ def plan():
 
 @pytest.fixture(scope="module")
 def trial():
-    return ga.SimulatedSubject(seed=1).throw(1.0, k=2)
+    return SimulatedSubject(seed=1).throw(1.0, k=2)
 
 
 def test_record_of_a_plan_follows_the_hand_then_the_projectile(plan):
@@ -69,7 +70,7 @@ def test_gif_of_a_plan_has_its_frames_and_shows_the_ball_moving(plan, tmp_path):
 
 
 def test_still_frame_and_gif_of_a_trial(trial, tmp_path):
-    wearer = ga.SimulatedSubject(seed=1)
+    wearer = SimulatedSubject(seed=1)
     anim = ga.animate_throw(trial, tmp_path / "trial.gif", subject=wearer.body, fps=4, slowdown=1, dpi=30)
     assert anim.record.release_time == pytest.approx(trial.duration)
     fig = anim.frame(0)

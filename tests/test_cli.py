@@ -35,7 +35,7 @@ def test_help_explains_each_command(capsys):
 
 
 def test_the_throw_switches_reach_the_study_config():
-    from goalassist.cli import _study_config
+    from goalassist.study.commands import _study_config
 
     args = build_parser().parse_args(["reproduce", "--release", "clock", "--scoring", "centre", "--entry", "fixed50"])
     cfg = _study_config(args, "reproduce")
@@ -45,7 +45,7 @@ def test_the_throw_switches_reach_the_study_config():
 
 
 def test_assist_modes_reach_the_study_config():
-    from goalassist.cli import _assist_modes, _study_config
+    from goalassist.study.commands import _assist_modes, _study_config
 
     args = build_parser().parse_args(["reproduce"])
     assert args.assist == "lbc-clock" and _study_config(args, "reproduce", assist=_assist_modes(args.assist, "reproduce")).assist == ("lbc-clock",)

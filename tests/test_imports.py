@@ -8,7 +8,7 @@ import pytest
 
 import goalassist as ga
 
-HEAVY = ("matplotlib", "scipy", "sklearn", "pandas", "statsmodels", "pylsl", "h5py", "goalassist.study", "goalassist.wearer", "goalassist.lsl", "goalassist.animation")
+HEAVY = ("matplotlib", "scipy", "sklearn", "pandas", "statsmodels", "pylsl", "h5py", "goalassist.study", "goalassist.wearer", "goalassist.realtime", "goalassist.animation")
 
 
 def _loaded_after(code: str) -> set:
@@ -36,4 +36,6 @@ def test_every_public_name_resolves_to_its_home(name):
 def test_unknown_names_and_submodules():
     with pytest.raises(AttributeError, match="no attribute 'no_such_name'"):
         ga.no_such_name  # noqa: B018
-    assert ga.study.run_study is ga.run_study
+    from goalassist.study import run_study
+
+    assert ga.study.run_study is run_study  # applications load as submodules, by their own names

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from goalassist.lsl.loop import P_MAX, P_MIN, safe_command
+from goalassist import PRESSURE_MAX as P_MAX
+from goalassist.realtime.safety import P_MIN, safe_command
 
 
 @pytest.mark.parametrize(
@@ -35,7 +36,7 @@ def test_the_outlet_range_is_the_actuators():
 def test_run_without_the_lsl_extra_says_what_to_install(monkeypatch):
     import importlib.util
 
-    from goalassist.lsl import cli
+    from goalassist.realtime import commands as cli
 
     real = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "pylsl" else real(name, *a))
@@ -51,7 +52,7 @@ def test_errors_name_the_flags_typed():
 
     with pytest.raises(SystemExit, match=r"--timeout-ms must be > 0, got -1"):
         main(["run", "--bank", "b.gab", "--estimator", "e.npz", "--timeout-ms", "-1"])
-    from goalassist.lsl.cli import _flagged
+    from goalassist.realtime.commands import _flagged
 
     assert _flagged("latency_ms must be in [0, 2000] ms, got -5") == "--latency-ms must be in [0, 2000] ms, got -5"
     assert _flagged("window_ms and emg_lag_ms") == "--window-ms and --emg-lag-ms"

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 import goalassist as ga
-from goalassist.lsl import load_recording
-from goalassist.lsl.loop import PHASE_CODE
+from goalassist.wearer import SimulatedSubject
+from goalassist.recordings import load_recording
+from goalassist.realtime.loop import PHASE_CODE
 from lsl_helpers import LATENCY_MS, WINDOW_MS, Proc, kill_all, make_bank_and_estimator, session
 
 pytest.importorskip("pylsl")
@@ -171,7 +172,7 @@ def test_the_release_marker_ends_the_assistance(files, tmp_path):
     assert run.wait() == 0, run.text
     assert run.text.count("released (release marker at t = ") == 2, run.text
     stats = json.load(open(tmp_path / "stats.json"))
-    delay = ga.SimulatedSubject(seed=1).n_tactile
+    delay = SimulatedSubject(seed=1).n_tactile
     assert delay == 7 and [t["marker_tick"] - t["release_tick"] for t in stats["throws"]] == [delay, delay]
     rec = load_recording(tmp_path / "rec.h5")
     _assert_safe(rec)

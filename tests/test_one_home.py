@@ -2,7 +2,9 @@
 in one pass with each error named by its cause, weight maps warning outside their range."""
 
 import inspect
+import re
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -122,3 +124,84 @@ def test_hand_kinematics_are_the_arm_models_to_the_bit():
         np.testing.assert_array_equal(hand_position(s, q), pos)
         np.testing.assert_array_equal(arm.hand_position(q), pos)
         np.testing.assert_array_equal(hand_jacobian(s, q), jac)
+
+
+# --- one home for what the package had several of ------------------------------------------
+
+PACKAGE = Path(ga.__file__).parent
+SOURCES = {p.relative_to(PACKAGE).as_posix(): p.read_text() for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _files_with(pattern: str) -> list[str]:
+    """The package's modules whose source matches `pattern` (a regular expression, multiline)."""
+    rx = re.compile(pattern, re.M)
+    return [name for name, text in SOURCES.items() if rx.search(text)]
+
+
+def test_latency_and_window_defaults_are_the_cores():
+    from goalassist import assist, features, trial_plots
+    from goalassist.study import StudyConfig
+
+    assert (_core.DEFAULT_LATENCY_MS, _core.DEFAULT_WINDOW_MS) == (80.0, 30.0)
+    for f in (features.feature_window, features.trial_features, features.onset_features, trial_plots.plot_trial, assist.assist_controller):
+        p = inspect.signature(f).parameters
+        assert (p["latency_ms"].default, p["window_ms"].default) == (_core.DEFAULT_LATENCY_MS, _core.DEFAULT_WINDOW_MS), f.__name__
+    assert inspect.signature(features.select_latency).parameters["windows_ms"].default == (_core.DEFAULT_WINDOW_MS,)
+    assert StudyConfig().window_ms == _core.DEFAULT_WINDOW_MS
+    # No module writes a latency or window default as a number of its own (signatures, options).
+    assert _files_with(r"\b(latency_ms|window_ms)\b\s*(:\s*float)?\s*=\s*\(?\d") == []
+    assert _files_with(r"--(latency|window)-ms\"[^\n]*default=\d") == []
+
+
+def test_the_pressure_limit_is_the_cores():
+    from goalassist.realtime.safety import safe_command
+    from goalassist.wearer import PRESSURE_MAX as wearer_limit
+
+    assert ga.PRESSURE_MAX == _core.PRESSURE_MAX == wearer_limit == 0.8
+    assert safe_command([5.0, -1.0]).tolist() == [_core.PRESSURE_MAX, 0.0]
+    assert _files_with(r"^\s*\w*(P_MAX|PRESSURE_MAX)\w*\s*=\s*\d") == []
+
+
+def test_wearer_parameters_have_one_range_check():
+    from goalassist.study import StudyConfig
+    from goalassist.wearer.parameters import check
+
+    with pytest.raises(ValueError) as direct:
+        check("emd_ms", 100)
+    with pytest.raises(ValueError) as study:
+        StudyConfig(wearer={"emd_ms": 100})
+    assert str(direct.value) == str(study.value) == "emd_ms = 100 is outside its range [0, 70] ms"
+    assert _files_with(r"is outside its (valid )?range") == ["_validation.py"]  # every table range check is table_value's
+
+
+def test_trial_files_are_told_apart_in_one_place(tmp_path):
+    from goalassist.recordings import file_kind
+    from goalassist.wearer import SimulatedSubject
+
+    assert _files_with(r"x89HDF") == ["recordings.py"]
+    assert _files_with(r"splitext") == []  # by content, never by the file's name
+    trials = SimulatedSubject(seed=4).throw_trials(distances=(1.0,), n=1)
+    ga.save_trials(tmp_path / "trials.npz", trials)
+    named_wrong = (tmp_path / "trials.npz").rename(tmp_path / "trials.h5")
+    assert file_kind(named_wrong) == "npz"
+    assert ga.load_any_trials([named_wrong])[0].equals(ga.load_trials(named_wrong)[0])
+    (tmp_path / "junk").write_bytes(b"no such format")
+    with pytest.raises(ga.TrialFileError, match="load_any_trials"):
+        ga.load_any_trials(tmp_path / "junk")
+
+
+def test_files_are_written_atomically_in_one_place(tmp_path):
+    from goalassist._validation import atomic_path
+
+    assert _files_with(r"os\.replace\(") == ["_validation.py"]
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            open(tmp, "w").write("half")
+            raise RuntimeError("the writer died")
+    assert target.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+    with atomic_path(target, ".npz") as tmp:
+        assert tmp.endswith(".npz") and tmp != str(target)
+        open(tmp, "w").write("new")
+    assert target.read_text() == "new" and sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]

@@ -4,11 +4,12 @@
 import pytest
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 
 
 @pytest.mark.parametrize("latency_ms", [60, 80, 100])
 def test_online_estimate_equals_offline_prediction(latency_ms):
-    subj = ga.SimulatedSubject(seed=3)
+    subj = SimulatedSubject(seed=3)
     train = subj.throw_trials(distances=(1.0, 3.0), n=4)
     X, y = ga.onset_features(train, latency_ms=latency_ms, window_ms=30)
     est = ga.GoalEstimator(n_components=1).fit(X, y)

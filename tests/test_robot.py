@@ -188,7 +188,8 @@ def test_a_robot_sweep_point_reaches_the_banks_and_the_wearer():
 
 
 def test_reproduce_takes_the_robot_error(tmp_path, capsys):
-    from goalassist.cli import _study_config, build_parser, main
+    from goalassist.cli import build_parser, main
+    from goalassist.study.commands import _study_config
 
     args = build_parser().parse_args(["reproduce", "--robot-error", "0"])
     assert _study_config(args, "reproduce", robot_error=args.robot_error).robot_error == 0.0

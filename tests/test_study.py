@@ -9,14 +9,19 @@ import pytest
 
 import goalassist as ga
 from goalassist.wearer import CHANNELS
-from goalassist.study import ALL_CONDITIONS, BANKS, CONDITION_LABELS, ESTIMATORS, StudyConfig, StudyResult, blend_labels, subject_seeds
+from goalassist.study import ALL_CONDITIONS, BANKS, CONDITION_LABELS, ESTIMATORS, StudyConfig, StudyResult, blend_labels, run_study, subject_seeds
 from goalassist.study.config import check_sweep_value
-from goalassist.study.estimation import weight_map
+from goalassist.assist import weight_map
 
 
-def test_api_is_exported_from_the_top_level():
-    assert ga.StudyConfig is StudyConfig and ga.StudyResult is StudyResult
-    assert callable(ga.run_study) and callable(ga.write_report)
+def test_the_study_is_an_application_not_a_library_name():
+    from goalassist import study
+
+    assert callable(study.run_study) and callable(study.write_report)
+    for name in ("StudyConfig", "StudyResult", "run_study", "write_report", "SimulatedSubject"):
+        assert name not in ga.__all__
+        with pytest.raises(AttributeError):
+            getattr(ga, name)
 
 
 def test_config_validates_and_round_trips():
@@ -219,7 +224,7 @@ def test_results_round_trip(tiny_study, tmp_path):
 
 def test_run_study_rejects_a_non_config():
     with pytest.raises(ValueError, match="config"):
-        ga.run_study({"n_subjects": 1})
+        run_study({"n_subjects": 1})
     s = StudyResult(config=StudyConfig(n_subjects=1), subjects=())
     with pytest.raises(ValueError, match="condition"):
         ga.study.SubjectResult.condition(type("X", (), {"banks": {}, "nr": None, "na": None})(), "B")
@@ -278,7 +283,7 @@ def test_every_drawn_subject_stays_in_when_the_estimator_cannot_be_trained():
     throw has an onset 1030 ms in) stays in the study; its A and A5 controllers stay at
     0 MPa, the goal-given diagnostic still assists, and the fallback is listed and reported."""
     cfg = StudyConfig(n_subjects=1, throws=2, blend_goals=(2.0,), latencies_ms=(1000.0,), jobs=2)
-    r = ga.run_study(cfg, progress=False)
+    r = run_study(cfg, progress=False)
     assert r.subject_ids == ("S1",)
     (fb,) = r.fallbacks
     assert fb["subject"] == "S1" and fb["what"] == "estimator paper" and "cannot be trained" in fb["reason"]

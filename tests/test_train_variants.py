@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 from goalassist.cli import main
-from goalassist.lsl.cli import estimator_variant
-from goalassist.study.estimation import variant_maps, weight_map
+from goalassist.assist import estimator_variant, variant_maps, weight_map
 
 
 @pytest.fixture(scope="module")
@@ -15,7 +15,7 @@ def trials_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("train") / "throws.npz"
     # 5 per goal: the paper's 10 training throws bound its 90 % interval (split-conformal
     # needs ceil(0.9 (n + 1)) <= n residuals).
-    ga.save_trials(path, ga.SimulatedSubject(seed=0).throw_trials(distances=(1.0, 2.0, 3.0), n=5))
+    ga.save_trials(path, SimulatedSubject(seed=0).throw_trials(distances=(1.0, 2.0, 3.0), n=5))
     return path
 
 

@@ -5,12 +5,13 @@ import numpy as np
 import pytest
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 from goalassist.wearer import PRESSURE_MAX
 
 
 @pytest.fixture(scope="module")
 def wearer():
-    return ga.SimulatedSubject(seed=5)
+    return SimulatedSubject(seed=5)
 
 
 class ConstantAssist:
@@ -59,7 +60,7 @@ def test_commands_are_made_safe_before_they_reach_the_plant(wearer):
 
 
 def test_throws_in_a_loop_differ_and_restore_repeats_them():
-    w = ga.SimulatedSubject(seed=6)
+    w = SimulatedSubject(seed=6)
     snap = w.state()
     first = [w.throw(2.0) for _ in range(3)]  # the counter draws k = 0, 1, 2; the wearer learns
     assert not first[0].equals(first[1]) and not first[1].equals(first[2])
@@ -90,7 +91,7 @@ def test_an_aim_drifted_short_of_the_release_point_still_plans():
     plan then aims at the nearest distance the geometry allows, and the throw goes on."""
     from goalassist.wearer.subject import AIM_MARGIN
 
-    w = ga.SimulatedSubject(seed=0)
+    w = SimulatedSubject(seed=0)
     w._aim[True].c = np.array([-1.5, 0.0])  # aim(1 m) = -0.5 m
     run = w.start_throw(1.0, session=0, condition="A")
     assert run.aimed < 0
@@ -109,7 +110,7 @@ def test_re_plans_converge_or_say_so_and_capped_restores_the_old_cap():
 
     plans = {}
     for rule in ("converged", "capped"):
-        w = ga.SimulatedSubject(seed=0, replan=rule)
+        w = SimulatedSubject(seed=0, replan=rule)
         first = w.start_throw(2.0).plan
         # The next throw to 2 m (aim and planning noise moved a little) is a re-plan.
         again = w.start_throw(2.0).plan
@@ -125,7 +126,7 @@ def test_re_plans_converge_or_say_so_and_capped_restores_the_old_cap():
 
 
 def test_a_warm_start_is_aligned_on_the_release_when_the_horizon_changes():
-    w = ga.SimulatedSubject(seed=0)
+    w = SimulatedSubject(seed=0)
     u = np.arange(12.0).reshape(4, 3)
     w._plans[(True, 1.0)] = ga.Solution(x=None, u=u, k=None, K=None, v=None, vx=None, vxx=None, cost=0.0, iterations=0, status="converged", dt=1e-3, trace={})
     np.testing.assert_array_equal(w._warm_start(True, 1.0, 4), u)
@@ -137,7 +138,7 @@ def test_a_warm_start_is_aligned_on_the_release_when_the_horizon_changes():
 
 def test_an_unknown_replan_rule_is_refused():
     with pytest.raises(ValueError, match="replan"):
-        ga.SimulatedSubject(seed=0, replan="fast")
+        SimulatedSubject(seed=0, replan="fast")
     from goalassist.study.config import StudyConfig
 
     with pytest.raises(ValueError, match="replan"):

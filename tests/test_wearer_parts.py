@@ -30,7 +30,7 @@ def test_overrides_are_checked_and_leave_the_other_draws_alone():
     b = WearerParams.draw(np.random.default_rng(1), noise_scale=0.3)
     assert b.noise_scale == 0.3
     assert {k: v for k, v in a.to_dict().items() if k != "noise_scale"} == {k: v for k, v in b.to_dict().items() if k != "noise_scale"}
-    with pytest.raises(ValueError, match=r"proprioceptive_delay_ms = 500 is outside its valid range \[20, 80\] ms"):
+    with pytest.raises(ValueError, match=r"proprioceptive_delay_ms = 500 is outside its range \[20, 80\] ms"):
         check("proprioceptive_delay_ms", 500)
     with pytest.raises(ValueError, match="unknown wearer parameter 'motor_nois'"):
         check("motor_nois", 0.1)

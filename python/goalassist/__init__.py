@@ -1,7 +1,7 @@
 """goalassist: intention-driven optimal assistive control of pneumatic exoskeletons.
 
 Plant models (Rust core)
-    TwoLinkArm, PamParams, ArmPam, LinearModel, MuscleArm, MuscleArmPam
+    TwoLinkArm, PamParams, ArmPam, LinearModel, MuscleArm, MuscleArmPam, PRESSURE_MAX (the PAMs' 0.8 MPa)
 Wearer and task
     Subject, ExoskeletonLinks, ThrowTask, ball_flight, BallFlight
 Optimal control
@@ -19,10 +19,12 @@ Seeing a throw
     animate_throw, ThrowAnimation, draw_throw, plot_trial
 Warnings
     OutOfRangeWarning
-Live streams (goalassist.lsl: LSL loop, stand-in, recordings)
-    load_recording, read_xdf, Recording, RecordingFileError
-Simulated subjects and the study
-    SimulatedSubject, StudyConfig, run_study, StudyResult, write_report
+Recordings and the controller they feed
+    load_any_trials, load_recording, read_xdf, Recording, RecordingFileError, assist_controller
+
+Applications built on these names (imported by their own names, never loaded by this module):
+``goalassist.wearer`` (the simulated wearer, `SimulatedSubject`), ``goalassist.study`` (the
+simulated assist study, `run_study`) and ``goalassist.realtime`` (the live loop on LSL streams).
 """
 
 from importlib.metadata import PackageNotFoundError as _PackageNotFoundError
@@ -33,12 +35,12 @@ try:
 except _PackageNotFoundError:  # run from a source tree that was never installed
     __version__ = "0+unknown"
 
-from ._core import ArmPam, AssistController, BlendedPolicy, LinearModel, MuscleArm, MuscleArmPam, PamParams, PolicyFileError, TwoLinkArm, WeightMap
+from ._core import PRESSURE_MAX, ArmPam, AssistController, BlendedPolicy, LinearModel, MuscleArm, MuscleArmPam, PamParams, PolicyFileError, TwoLinkArm, WeightMap
 from ._validation import OutOfRangeWarning
 
 #: Where each public name lives. They load on first use (PEP 562), so that ``import goalassist``
 #: costs the Rust core and numpy only: the plotting (matplotlib), signal processing (scipy),
-#: estimation (scikit-learn), live-stream and study code load when a name of theirs is used.
+#: estimation (scikit-learn) and file-reading code load when a name of theirs is used.
 _HOMES = {
     "animation": ("ThrowAnimation", "animate_throw", "draw_throw"),
     "bank_design": ("BankDesign", "plan_bank"),
@@ -46,15 +48,14 @@ _HOMES = {
     "emg": ("CausalEnvelope", "envelope", "motion_onset", "mvc_amplitude", "percent_mvc"),
     "estimator": ("EstimatorFileError", "GoalEstimator"),
     "features": ("LatencySelection", "feature_window", "onset_features", "select_latency", "trial_features"),
-    "lsl.recording": ("Recording", "RecordingFileError", "load_recording", "read_xdf"),
+    "assist": ("assist_controller",),
+    "recordings": ("Recording", "RecordingFileError", "load_any_trials", "load_recording", "read_xdf"),
     "planning": ("Cost", "MotorNoise", "Policy", "Solution", "Solver", "ThrowWeights", "plan_throw", "solve", "solve_many"),
     "policy_io": ("load_policies", "save_policies"),
-    "study": ("StudyConfig", "StudyResult", "run_study", "write_report"),
     "subject": ("ExoskeletonLinks", "Subject"),
     "throw": ("BallFlight", "ThrowTask", "ball_flight"),
     "trial_plots": ("plot_trial",),
     "trials": ("Trial", "TrialFileError", "TrialSet", "load_trials", "read_c3d", "save_trials"),
-    "wearer": ("SimulatedSubject",),
 }
 _HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
 
@@ -79,6 +80,7 @@ def __dir__():
 
 __all__ = [
     "ArmPam",
+    "PRESSURE_MAX",
     "AssistController",
     "BallFlight",
     "BankDesign",
@@ -97,9 +99,6 @@ __all__ = [
     "PamParams",
     "Policy",
     "PolicyFileError",
-    "SimulatedSubject",
-    "StudyConfig",
-    "StudyResult",
     "Solution",
     "Solver",
     "Subject",
@@ -112,6 +111,7 @@ __all__ = [
     "TwoLinkArm",
     "WeightMap",
     "animate_throw",
+    "assist_controller",
     "ball_flight",
     "calibrate_weights",
     "calibrated_range",
@@ -119,6 +119,7 @@ __all__ = [
     "draw_throw",
     "envelope",
     "feature_window",
+    "load_any_trials",
     "load_policies",
     "load_recording",
     "load_trials",
@@ -133,12 +134,10 @@ __all__ = [
     "read_xdf",
     "Recording",
     "RecordingFileError",
-    "run_study",
     "save_policies",
     "save_trials",
     "select_latency",
     "solve",
     "solve_many",
     "trial_features",
-    "write_report",
 ]

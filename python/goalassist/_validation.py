@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import numbers
 import operator
 
@@ -144,6 +146,22 @@ def table_value(name: str, value, low: float, high: float, unit: str) -> float:
     if not (math.isfinite(x) and low <= x <= high):
         raise ValueError(f"{name} = {value} is outside its range [{low:g}, {high:g}]{' ' + unit if unit not in ('', '-') else ''}")
     return x
+
+
+@contextlib.contextmanager
+def atomic_path(path, suffix: str = ""):
+    """A temporary file name beside `path` to write to: moved onto `path` (``os.replace``, atomic
+    on one file system) when the block ends, removed if it raises, so a reader never sees a
+    half-written file. `suffix` ends the temporary name for writers that go by it (``.npz``,
+    ``.png``)."""
+    head, name = os.path.split(os.fspath(path))
+    tmp = os.path.join(head, f".{name}.{os.getpid()}.tmp{suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def output_file(path, name: str = "out"):

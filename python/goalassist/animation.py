@@ -26,11 +26,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import _validation as v
+from ._core import PRESSURE_MAX
 from .subject import Subject
 from .throw import BallFlight, ThrowTask, ball_flight, hand_position
 
-#: Pressure colour scale (MPa): the PAMs' safe range.
-P_MAX = 0.8
 _CMAP = "viridis"
 _SKIN, _EXO, _BALL, _HOOP = "#e8b996", "#3a3f4b", "#e8772e", "#c0392b"
 _JOINTS = ("shoulder", "elbow")
@@ -154,7 +153,7 @@ class _Scene:
 
         self.rec = rec
         s, task = rec.subject, rec.task
-        self.norm = colors.Normalize(0.0, P_MAX)
+        self.norm = colors.Normalize(0.0, PRESSURE_MAX)
         self.cmap = matplotlib.colormaps[_CMAP]
         grid = fig.add_gridspec(3, 2, width_ratios=(2.3, 1.0), hspace=0.55, wspace=0.22, left=0.05, right=0.97, top=0.88, bottom=0.1)
         ax = self.ax = fig.add_subplot(grid[:, 0])
@@ -234,7 +233,7 @@ class _Scene:
             if r == 0:
                 a.legend(fontsize=7, loc="upper left", frameon=False, ncol=2)
             if r == 2:
-                a.set_ylim(-0.03, P_MAX + 0.05)
+                a.set_ylim(-0.03, PRESSURE_MAX + 0.05)
                 a.set_xlabel("time (s)", fontsize=8)
             a.set_xlim(rec.time[0], rec.release_time * 1.02)
             self.cursors.append(a.axvline(rec.time[0], color="0.2", lw=1))

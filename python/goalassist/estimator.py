@@ -43,7 +43,7 @@ from sklearn.cross_decomposition import PLSRegression
 from sklearn.model_selection import KFold
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ._validation import ArgumentTypeError, OutOfRangeWarning
+from ._validation import ArgumentTypeError, OutOfRangeWarning, atomic_path
 ESTIMATOR_FORMAT = "goalassist.estimator"
 ESTIMATOR_VERSION = 1
 #: Fitted PLS attributes stored in an estimator file (the leading-underscore ones are the
@@ -259,7 +259,6 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
             ``context_`` (e.g. ``latency_ms``, ``window_ms``, ``emg_max`` as a list).
         """
         import json
-        import os
 
         check_is_fitted(self)
         try:
@@ -285,18 +284,16 @@ class GoalEstimator(RegressorMixin, BaseEstimator):
             warnings.simplefilter("ignore", OutOfRangeWarning)
             probe_prediction = self.predict(probe)
         arrays = {f"pls.{name}": np.asarray(getattr(self.pls_, name), dtype=np.float64) for name in _PLS_ARRAYS}
-        where = os.fspath(path)
-        tmp = where + ".tmp.npz"
-        np.savez_compressed(
-            tmp,
-            format=np.array(ESTIMATOR_FORMAT),
-            version=np.array(ESTIMATOR_VERSION, dtype=np.int64),
-            meta=np.array(meta),
-            probe=probe,
-            probe_prediction=probe_prediction,
-            **arrays,
-        )
-        os.replace(tmp, where)
+        with atomic_path(path, ".npz") as tmp:
+            np.savez_compressed(
+                tmp,
+                format=np.array(ESTIMATOR_FORMAT),
+                version=np.array(ESTIMATOR_VERSION, dtype=np.int64),
+                meta=np.array(meta),
+                probe=probe,
+                probe_prediction=probe_prediction,
+                **arrays,
+            )
 
     @classmethod
     def load(cls, path) -> "GoalEstimator":

@@ -26,6 +26,7 @@ from sklearn.base import clone
 from sklearn.model_selection import GroupKFold, cross_val_score
 
 from . import _validation as v
+from ._core import DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS
 from .emg import ONSET_THRESHOLD, envelope, motion_onset, percent_mvc
 from .estimator import GoalEstimator
 from .trials import Trial
@@ -93,7 +94,7 @@ def _window(trial: Trial, latency: float, window: float, threshold: float, label
     return FeatureWindow(onset=onset, onset_time=onset_time, start=start, stop=last + 1, emg_index=emg_index)
 
 
-def feature_window(trial: Trial, latency_ms: float = 80.0, window_ms: float = 30.0, threshold: float = ONSET_THRESHOLD) -> FeatureWindow:
+def feature_window(trial: Trial, latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, threshold: float = ONSET_THRESHOLD) -> FeatureWindow:
     """The onset and the samples the features of `trial` read.
 
     Parameters
@@ -140,7 +141,7 @@ def _envelope_window(trial: Trial, w: FeatureWindow, label: str) -> np.ndarray:
     return env[w.emg_index]
 
 
-def trial_features(trial: Trial, latency_ms: float = 80.0, window_ms: float = 30.0, threshold: float = ONSET_THRESHOLD) -> np.ndarray:
+def trial_features(trial: Trial, latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, threshold: float = ONSET_THRESHOLD) -> np.ndarray:
     """``psi`` of one trial.
 
     Returns
@@ -170,7 +171,7 @@ def _features(trial: Trial, latency: float, window: float, threshold: float, lab
     return np.concatenate([env.mean(axis=0), kin.mean(axis=0)])
 
 
-def onset_features(trials: Iterable[Trial], latency_ms: float = 80.0, window_ms: float = 30.0, threshold: float = ONSET_THRESHOLD) -> tuple[np.ndarray, np.ndarray]:
+def onset_features(trials: Iterable[Trial], latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, threshold: float = ONSET_THRESHOLD) -> tuple[np.ndarray, np.ndarray]:
     """Features and goal labels of labelled trials.
 
     Parameters
@@ -286,7 +287,7 @@ class LatencySelection:
 def select_latency(
     trials: Sequence[Trial],
     latencies_ms: Sequence[float] = LATENCIES_MS,
-    windows_ms: Sequence[float] = (30.0,),
+    windows_ms: Sequence[float] = (DEFAULT_WINDOW_MS,),
     groups="block",
     n_splits: int = 5,
     estimator=None,

@@ -15,6 +15,7 @@ import os
 
 import numpy as np
 
+from ._validation import atomic_path
 from ._core import ArmPam, BankFile, BlendedPolicy, LinearModel, PamParams, PolicyFileError, TwoLinkArm
 from .planning import Policy, Solution, ThrowWeights
 from .subject import ExoskeletonLinks, Subject
@@ -80,10 +81,8 @@ def save_policies(path, blend_or_policies) -> None:
         "policies": [_item_spec(p) for p in blend.policies],
     }
     data = blend.to_bytes(json.dumps(meta))
-    tmp = f"{os.fspath(path)}.tmp"
-    with open(tmp, "wb") as f:
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
         f.write(data)
-    os.replace(tmp, path)
 
 
 def _item_from(spec: dict, arrays: dict, model):

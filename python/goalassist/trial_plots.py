@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from ._core import DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS
 from .emg import CausalEnvelope, percent_mvc
 from .features import feature_window
 from .trials import Trial
@@ -27,7 +28,7 @@ def trial_envelope(trial: Trial) -> np.ndarray | None:
     return percent_mvc(CausalEnvelope(trial.emg_rate, trial.emg.shape[1]).process(trial.emg), trial.emg_max)
 
 
-def plot_trial(trial: Trial, *, latency_ms: float = 80.0, window_ms: float = 30.0, title: str | None = None) -> Figure:
+def plot_trial(trial: Trial, *, latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, title: str | None = None) -> Figure:
     """Joint angles, velocities, pressures and EMG envelopes of one throw.
 
     The motion onset (shoulder velocity above 0.2 rad/s) and the window the goal estimator

@@ -32,8 +32,6 @@ import dataclasses
 import json
 import math
 import os
-import zipfile
-import zlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -358,26 +356,16 @@ def save_trials(path, trials: Iterable[Trial]) -> None:
 
 
 def load_trials(path) -> TrialSet:
-    """Read a file written by `save_trials`, or an HDF5 recording of ``goalassist run --record``.
-
-    A recording (recognised by the HDF5 signature) is read with
-    `goalassist.lsl.load_recording` and cut into trials at its markers
-    (`goalassist.lsl.Recording.trials`), its stamps on the loop's clock (the recorded LSL
-    clock offsets applied).
+    """Read a file written by `save_trials` (recordings of the live loop and XDF files:
+    `goalassist.load_any_trials`, which reads all three).
 
     Raises
     ------
     TrialFileError
         Truncated or corrupt archive, wrong magic, unsupported version, missing key or
         inconsistent arrays; the message says which.
-    goalassist.lsl.RecordingFileError
-        A recording that cannot be read (see `goalassist.lsl.load_recording`).
     """
     where = v.path(path)
-    if _is_hdf5(where):
-        from .lsl.recording import load_recording
-
-        return load_recording(where).trials()
     try:
         with np.load(where, allow_pickle=False) as npz:
             keys = set(npz.files)
@@ -432,16 +420,8 @@ def load_trials(path) -> TrialSet:
     except FileNotFoundError:
         raise
     except Exception as e:  # crafted content (a bad .npy header raises TokenError, NotImplementedError, ...)
-        raise TrialFileError(f"{where}: truncated or corrupt trial file ({type(e).__name__}: {e})") from None
+        raise TrialFileError(f"{where}: truncated or corrupt trial file ({type(e).__name__}: {e}); a recording (HDF5, XDF) is read by goalassist.load_any_trials") from None
     return TrialSet(trials)
-
-
-def _is_hdf5(where: str) -> bool:
-    try:
-        with open(where, "rb") as f:
-            return f.read(8) == b"\x89HDF\r\n\x1a\n"
-    except OSError:
-        return False  # the NPZ reader reports it
 
 
 _META_TYPES = {

@@ -15,10 +15,10 @@ Modules
     harness     the falsification checks of the simulation (``goalassist check-harness``)
 """
 
-from .config import BANKS, ESTIMATORS, StudyConfig
+from .config import ALL_CONDITIONS, BANKS, CONDITION_LABELS, CONDITIONS, ESTIMATORS, KNOWN_GOAL, StudyConfig
 from .pipeline import blend_labels, middle_distance, run_studies, run_study
 from .protocol import subject_seeds
-from .results import ALL_CONDITIONS, CONDITION_LABELS, CONDITIONS, KNOWN_GOAL, TRAJECTORY_COLUMNS, BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
+from .results import TRAJECTORY_COLUMNS, BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
 
 
 def write_report(*args, **kwargs):

@@ -14,7 +14,8 @@ from ..features import FEATURE_NAMES
 from ..wearer import CHANNELS
 from . import stats
 from .config import BANKS, REFERENCE_MODE, mode_condition
-from .results import ALL_CONDITIONS, CONDITIONS, _key
+from .config import ALL_CONDITIONS, CONDITIONS
+from .config import distance_key as _key
 
 #: Conditions compared with NA by the %MVC tests.
 MVC_CONDITIONS = ("NR",) + BANKS

@@ -12,21 +12,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validation as v
+from .._core import DEFAULT_WINDOW_MS
+from ..assist import ASSIST_MODES, ESTIMATORS  # the controller's modes and the estimator variants (`goalassist.assist`)
 from ..features import LATENCIES_MS  # noqa: F401  (the paper's 60-100 ms, for reference)
 from ..wearer.robot import ROBOT_PARAMETERS, RobotSpec, check_robot_override
 from ..wearer.subject import REPLAN_RULES
-from .wearer_params import WEARER_PARAMETERS, check_wearer_override
+from ..wearer.parameters import check as check_wearer
+from .wearer_params import WEARER_PARAMETERS
 
-#: Estimator variants (`StudyConfig.estimator`):
-#: ``"paper"``    PLS trained on the 1 m and 3 m throws; bank A's weights are the paper's sigmoid
-#:                ``w_far = 1 / (1 + exp(-(a y_hat + b)))`` with ``a, b`` fitted on the training throws;
-#: ``"train123"`` PLS trained on 1, 2 and 3 m throws, calibrated weights;
-#: ``"monotone"`` PLS trained on 1, 2 and 3 m, then an isotonic (monotone, non-linear) map from
-#:                the PLS estimate to the goal, calibrated weights;
-#: ``"cautious"`` the paper's estimator, its weights taken at the lower end of its interval,
-#:                ``y_hat - h``: a wide interval leans to the nearer goal's policy, the one that
-#:                commands less pressure.
-ESTIMATORS = ("paper", "train123", "monotone", "cautious")
 #: Ablation switches of the throw (each restores the earlier harness when switched back):
 #: ``release`` "sensed" (the wearer lets go when its estimate reaches the planned release
 #: point) or "clock" (exactly `horizon` ticks after its movement start); ``scoring``
@@ -40,11 +33,6 @@ ENTRY_RULES = ("max-margin", "fixed50")
 ORDERS = ("random", "fixed")
 #: The assisted conditions and their banks.
 BANKS = ("A", "A5")
-#: The controller's assist modes (`StudyConfig.assist`, `goalassist.AssistController`'s
-#: ``mode``): the paper's blend by the clock since the onset, the same blend at the movement
-#: phase estimated online, gravity and inertia compensation of the robot's own links, and
-#: proportional myoelectric control (each PAM follows its agonists' EMG).
-ASSIST_MODES = ("lbc-clock", "lbc-phase", "transparent", "emg-proportional")
 #: The mode of the paper's scheme: the reference of every comparison, run as condition "A".
 REFERENCE_MODE = "lbc-clock"
 
@@ -54,6 +42,28 @@ def mode_condition(mode: str) -> str:
     if mode not in ASSIST_MODES:
         raise ValueError(f"assist mode must be one of {ASSIST_MODES}, got {mode!r}")
     return "A" if mode == REFERENCE_MODE else f"A:{mode}"
+#: Test conditions in report order: no robot, robot worn without assist, assist with the
+#: paper's 1 m + 3 m bank, assist with the five-policy bank (goal estimated online).
+CONDITIONS = ("NR", "NA", "A", "A5")
+#: The diagnostic: the same banks with the controller *given* the true goal.
+KNOWN_GOAL = ("A-known", "A5-known")
+ALL_CONDITIONS = CONDITIONS + KNOWN_GOAL
+#: How each condition is named everywhere (stdout, JSON ``condition_labels``, report, figures).
+CONDITION_LABELS = {
+    "NR": "NR (no robot)",
+    "NA": "NA (robot, no assist)",
+    "A": "A (1 m + 3 m bank, goal estimated)",
+    "A5": "A5 (five-policy bank, goal estimated)",
+    "A-known": "A, goal given (diagnostic)",
+    "A5-known": "A5, goal given (diagnostic)",
+}
+
+
+def distance_key(d: float) -> str:
+    """A distance (m) as the key of results.json's per-distance entries: ``"2"``, ``"2.5"``."""
+    return f"{d:g}"
+
+
 #: The wide latency grid of the cross-validation (ms): 0-150 ms in 10 ms steps, so that the
 #: chosen latency can lie inside the grid (the paper's 60-100 ms is its middle).
 WIDE_LATENCIES_MS = tuple(float(x) for x in range(0, 151, 10))
@@ -156,7 +166,7 @@ class StudyConfig:
     train_goals: tuple[float, ...] = (1.0, 3.0)
     known_goal_goals: tuple[float, ...] = (1.0, 2.0, 3.0)
     latencies_ms: tuple[float, ...] = WIDE_LATENCIES_MS
-    window_ms: float = 30.0
+    window_ms: float = DEFAULT_WINDOW_MS
     latency_ms: float | None = None
     temperature: float | None = None
     estimator: str = "paper"
@@ -221,7 +231,7 @@ class StudyConfig:
         if self.replan not in REPLAN_RULES:
             raise ValueError(f"replan must be one of {REPLAN_RULES}, got {self.replan!r}")
         wearer = dict(self.wearer.items() if isinstance(self.wearer, dict) else (tuple(p) for p in self.wearer))
-        put("wearer", tuple(sorted((str(k), check_wearer_override(k, x)) for k, x in wearer.items())))
+        put("wearer", tuple(sorted((str(k), check_wearer(k, x)) for k, x in wearer.items())))
         modes = (self.assist,) if isinstance(self.assist, str) else tuple(self.assist)
         if not modes or len(set(modes)) != len(modes) or any(m not in ASSIST_MODES for m in modes):
             raise ValueError(f"assist must be distinct modes among {ASSIST_MODES}, got {self.assist!r}")
@@ -276,7 +286,7 @@ class StudyConfig:
             return dataclasses.replace(self, temperature=value)
         if name == "latency":
             return dataclasses.replace(self, latency_ms=value)
-        return dataclasses.replace(self, wearer=tuple({**dict(self.wearer), name: check_wearer_override(name, value)}.items()))
+        return dataclasses.replace(self, wearer=tuple({**dict(self.wearer), name: check_wearer(name, value)}.items()))
 
 
 def sweep_parameters() -> dict:

@@ -1,8 +1,8 @@
 """Goal-estimator variants, fitted on the assisted goal-known throws, and the checks of how
 the features relate to the goal.
 
-Variants (`goalassist.study.config.ESTIMATORS`)
-----------------------------------------------
+Variants (`goalassist.assist.ESTIMATORS`)
+-----------------------------------------
 All start from the paper's estimator: the 12 onset features ``psi`` (8 EMG envelopes,
 ``q``, ``qd``, averaged over a window that ends `latency` before the motion onset),
 projected on one PLS direction, ``mu = w' (psi - m) / s``, and regressed on the goal:
@@ -45,8 +45,8 @@ import warnings
 
 import numpy as np
 
-from .._core import WeightMap
 from .._validation import OutOfRangeWarning
+from ..assist import variant_maps
 from ..estimator import GoalEstimator
 from ..features import onset_features, select_latency
 from .config import StudyConfig
@@ -119,29 +119,6 @@ def fit_variant(name: str, known: dict, cfg: StudyConfig) -> dict:
     }
 
 
-def variant_maps(name: str, y_lin, y) -> dict:
-    """What variant `name` adds to its linear estimate ``y_lin`` of the training goals `y`:
-    ``map_x, map_y`` (the ``monotone`` variant's isotonic map, empty otherwise) and
-    ``sigmoid_a, sigmoid_b`` (the ``paper`` and ``cautious`` variants' sigmoid for a
-    two-policy bank, from a logistic regression of "the goal was the farthest" on ``y_lin``;
-    None otherwise)."""
-    y_lin, y = np.asarray(y_lin, float), np.asarray(y, float)
-    map_x = map_y = np.zeros(0)
-    a = b = None
-    if name == "monotone":
-        from sklearn.isotonic import IsotonicRegression
-
-        iso = IsotonicRegression(increasing=True, out_of_bounds="clip").fit(y_lin, y)
-        map_x, map_y = np.asarray(iso.X_thresholds_, float), np.asarray(iso.y_thresholds_, float)
-    if name in ("paper", "cautious"):
-        from sklearn.linear_model import LogisticRegression
-
-        far = (y == y.max()).astype(int)
-        lr = LogisticRegression(C=1.0).fit(y_lin[:, None], far)
-        a, b = float(lr.coef_[0, 0]), float(lr.intercept_[0])
-    return {"map_x": map_x, "map_y": map_y, "sigmoid_a": a, "sigmoid_b": b}
-
-
 def unfitted(name: str, cfg: StudyConfig, reason: str) -> dict:
     """The `fit_variant` fields of a variant that could not be trained: NaN throughout, and
     the reason (``estimator`` None: no controller can use it)."""
@@ -153,39 +130,6 @@ def unfitted(name: str, cfg: StudyConfig, reason: str) -> dict:
         "score_slope": nan, "score_offset": nan, "map_x": empty, "map_y": empty, "sigmoid_a": None, "sigmoid_b": None,
         "interval_halfwidth": nan, "estimator": None, "refusal": reason,
     }
-
-
-def weight_map(fit: dict, calibrated: WeightMap) -> WeightMap:
-    """The weight map the online controller uses with variant `fit` on a bank whose
-    calibrated map is `calibrated`: the ``paper`` variant's sigmoid on a two-policy bank (the
-    paper's), the ``monotone`` variant's isotonic map composed with `calibrated`, the
-    ``cautious`` variant's ``paper`` map read at ``y - h`` (``h = fit["interval_halfwidth"]``),
-    else `calibrated` itself."""
-    name = fit["name"]
-    sigmoid = calibrated.n_policies == 2 and fit["sigmoid_a"] is not None and fit["sigmoid_a"] > 0
-    if name == "paper" and sigmoid:
-        return WeightMap.sigmoid(fit["sigmoid_a"], fit["sigmoid_b"])
-    if name == "monotone" and fit["map_x"].size >= 2:
-        positions = np.maximum.accumulate([calibrated.position(float(y)) for y in fit["map_y"]])
-        return WeightMap.monotone(fit["map_x"], positions, calibrated.n_policies)
-    if name == "cautious":
-        return _leaning(fit, calibrated, sigmoid)
-    return calibrated
-
-
-def _leaning(fit: dict, calibrated: WeightMap, sigmoid: bool) -> WeightMap:
-    """`cautious`'s map: ``w(y - h)``, or the nearest goal's weights (policy 0, the bank being
-    sorted by goal) when ``h`` is infinite."""
-    h = float(fit["interval_halfwidth"])
-    if not np.isfinite(h):
-        span = (calibrated.goals[0], calibrated.goals[-1]) if calibrated.kind == "monotone" else (0.0, 10.0)
-        return WeightMap.monotone(span, [0.0, 0.0], calibrated.n_policies)
-    if sigmoid:
-        a, b = fit["sigmoid_a"], fit["sigmoid_b"]
-        return WeightMap.sigmoid(a, b - a * h)
-    if calibrated.kind == "sigmoid":
-        return WeightMap.sigmoid(calibrated.a, calibrated.b - calibrated.a * h)
-    return WeightMap.monotone(np.asarray(calibrated.goals, float) + h, np.asarray(calibrated.positions, float), calibrated.n_policies)
 
 
 def variant_goal(fit: dict, y_lin) -> np.ndarray:

@@ -17,7 +17,8 @@ from matplotlib.figure import Figure
 
 from .config import BANKS, ESTIMATORS
 from .pipeline import blend_labels, middle_distance
-from .results import ALL_CONDITIONS, CONDITION_LABELS, StudyResult
+from .config import ALL_CONDITIONS, CONDITION_LABELS
+from .results import StudyResult
 
 #: Condition colours (the goal-given diagnostics share their bank's colour, hatched).
 COLORS = {"NR": "0.7", "NA": "0.35", "A": "tab:blue", "A5": "tab:green", "A-known": "tab:blue", "A5-known": "tab:green"}

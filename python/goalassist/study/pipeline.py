@@ -43,7 +43,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._core import AssistController, WeightMap
+from .._core import WeightMap
+from ..assist import assist_controller
 from ..emg import motion_onset
 from ..planning import plan_throw
 from ..policy_io import save_policies
@@ -52,9 +53,10 @@ from ..wearer.subject import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
 from .config import BANKS, ESTIMATORS, StudyConfig, mode_condition
-from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal, weight_map
+from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
-from .results import BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit, _key
+from .config import distance_key as _key
+from .results import BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
 
 #: Where a `MuscleArmPam` state keeps the two PAM pressures.
 PRESSURES = _NQ + _NA
@@ -294,11 +296,10 @@ def _online_controller(s: Setup, bank: str, fit: dict, mode: str = "lbc-clock"):
     joints, the second drives the PAMs from the wearer's agonist EMG (fraction of its MVC)."""
     if mode in ("transparent", "emg-proportional"):
         goal = (np.zeros(12), float(s.config.bank(bank)[0]))
-        exo = s.body.exoskeleton_arm() if mode == "transparent" else None
-        return AssistController(s.banks[bank], goal_model=goal, weights=s.wmaps[bank] if s.wmaps[bank] is not None else WeightMap.sigmoid(1.0, 0.0), mode=mode, exoskeleton=exo)
+        return assist_controller(s.banks[bank], goal, calibrated=s.wmaps[bank] if s.wmaps[bank] is not None else WeightMap.sigmoid(1.0, 0.0), mode=mode)
     if s.wmaps[bank] is None or not np.isfinite(fit["intercept"]):
         return ZeroPressure()
-    return AssistController(s.banks[bank], goal_model=(fit["coef"], fit["intercept"]), weights=weight_map(fit, s.wmaps[bank]), latency_ms=fit["latency_ms"], window_ms=fit["window_ms"], mode=mode)
+    return assist_controller(s.banks[bank], (fit["coef"], fit["intercept"]), fit, calibrated=s.wmaps[bank], mode=mode, latency_ms=fit["latency_ms"], window_ms=fit["window_ms"])
 
 
 def mode_task(index: int, seed: int, config: StudyConfig, mode: str, prepared: dict) -> ConditionTrials:

@@ -45,7 +45,8 @@ import math
 
 import numpy as np
 
-from .._core import AssistController, BlendedPolicy
+from .._core import BlendedPolicy
+from ..assist import assist_controller
 from ..blend import calibrate_weights
 from ..planning import plan_throw
 from ..wearer import SimulatedSubject
@@ -150,7 +151,7 @@ class Setup:
         cfg = self.config
         if self.wmaps[bank] is None:
             return ZeroPressure()
-        return AssistController(self.banks[bank], goal_model=(np.zeros(12), float(d)), weights=self.wmaps[bank], latency_ms=cfg.latencies_ms[0], window_ms=cfg.window_ms)
+        return assist_controller(self.banks[bank], (np.zeros(12), float(d)), calibrated=self.wmaps[bank], latency_ms=cfg.latencies_ms[0], window_ms=cfg.window_ms)
 
     # --- throwing -------------------------------------------------------------------------
 

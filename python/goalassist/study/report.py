@@ -17,7 +17,8 @@ import numpy as np
 
 from . import figures
 from .config import BANKS, ESTIMATORS
-from .results import ALL_CONDITIONS, CONDITION_LABELS, StudyResult, write_atomic
+from .config import ALL_CONDITIONS, CONDITION_LABELS
+from .results import StudyResult, write_atomic
 
 #: The paper's Table I (goal-shoot rate, fraction of 10 throws). Real subjects; for scale only.
 PAPER_SHOOT_RATE = {

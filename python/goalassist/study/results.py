@@ -12,31 +12,16 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .._validation import atomic_path
 from ..wearer import CHANNELS, MUSCLES
-from .config import BANKS, StudyConfig
+from .config import ALL_CONDITIONS, CONDITION_LABELS, StudyConfig
 
-#: Test conditions in report order: no robot, robot worn without assist, assist with the
-#: paper's 1 m + 3 m bank, assist with the five-policy bank (goal estimated online).
-CONDITIONS = ("NR", "NA", "A", "A5")
-#: The diagnostic: the same banks with the controller *given* the true goal.
-KNOWN_GOAL = ("A-known", "A5-known")
-ALL_CONDITIONS = CONDITIONS + KNOWN_GOAL
-#: How each condition is named everywhere (stdout, JSON ``condition_labels``, report, figures).
-CONDITION_LABELS = {
-    "NR": "NR (no robot)",
-    "NA": "NA (robot, no assist)",
-    "A": "A (1 m + 3 m bank, goal estimated)",
-    "A5": "A5 (five-policy bank, goal estimated)",
-    "A-known": "A, goal given (diagnostic)",
-    "A5-known": "A5, goal given (diagnostic)",
-}
 #: Columns of the stored state trajectories: q1, q2 (rad), qd1, qd2 (rad/s), P1, P2 (MPa).
 TRAJECTORY_COLUMNS = ("q1", "q2", "qd1", "qd2", "P1", "P2")
 FORMAT, VERSION = "goalassist-study", 3
@@ -394,13 +379,8 @@ class StudyResult:
 
 
 def write_atomic(path: Path, text: str) -> Path:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
     return path
 
 
@@ -411,10 +391,6 @@ def _subject_json(s: SubjectResult) -> dict:
     if not s.modes:
         del d["modes"]
     return d
-
-
-def _key(d: float) -> str:
-    return f"{d:g}"
 
 
 def _jsonable(obj):

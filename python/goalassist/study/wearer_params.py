@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .._validation import table_value
 from ..wearer import PARAMETERS
 
 
@@ -26,11 +25,3 @@ def _table() -> dict:
 
 
 WEARER_PARAMETERS = _table()
-
-
-def check_wearer_override(name, value) -> float:
-    """A validated override; ValueError naming the parameter and its range."""
-    if name not in WEARER_PARAMETERS:
-        raise ValueError(f"unknown wearer parameter {name!r}; known: {', '.join(sorted(WEARER_PARAMETERS))}")
-    p = WEARER_PARAMETERS[name]
-    return table_value(name, value, p.low, p.high, p.unit)

@@ -203,10 +203,8 @@ def check(name: str, value):
     if name not in _BY_NAME:
         raise ValueError(f"unknown wearer parameter {name!r}; known: {', '.join(sorted([*_BY_NAME, 'emg_gain']))}")
     p = _BY_NAME[name]
-    x = v.real(value, name)
-    if not p.low <= x <= p.high:
-        raise ValueError(f"{name} = {x:g} is outside its valid range [{p.low:g}, {p.high:g}] {p.unit}")
-    return x
+    v.real(value, name)  # a real number, not a string or a bool
+    return v.table_value(name, value, p.low, p.high, p.unit)
 
 
 def spec(name: str) -> ParameterSpec:

@@ -1,4 +1,5 @@
-"""The ``run``, ``stream-wearer`` and ``train`` commands of the `goalassist` CLI."""
+"""The live loop's commands: ``run`` (the assist loop on LSL streams), ``stream-wearer`` (the
+hardware stand-in) and ``train`` (a goal estimator from recordings or a simulated wearer)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,8 @@ import threading
 
 import numpy as np
 
-from . import streams as S
+from .. import streams as S
+from .._core import DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS
 
 
 def _realtime_options(p: argparse.ArgumentParser) -> None:
@@ -89,13 +91,12 @@ def _run(args) -> int:
     _check_numbers("run", args, positive=("timeout_ms", "resolve_timeout"), non_negative=("emg_wait_ms", "duration", "throws", "latency_ms"))
     import pylsl
 
-    from ..blend import bank_goals, calibrate_weights
+    from ..assist import assist_controller, estimator_variant
+    from ..blend import bank_goals
     from ..estimator import GoalEstimator
     from ..policy_io import load_policies
-    from ..study.estimation import weight_map
-    from .._core import AssistController
     from .loop import AssistLoop, LoopConfig
-    from .recording import Recorder
+    from .recorder import Recorder
 
     try:
         bank = load_policies(args.bank)
@@ -103,20 +104,16 @@ def _run(args) -> int:
     except (OSError, ValueError) as e:
         raise _fail("run", e) from None
     ctx = getattr(est, "context_", {})
-    latency = args.latency_ms if args.latency_ms is not None else ctx.get("latency_ms", 80.0)
-    window = args.window_ms if args.window_ms is not None else ctx.get("window_ms", 30.0)
+    latency = args.latency_ms if args.latency_ms is not None else ctx.get("latency_ms", DEFAULT_LATENCY_MS)
+    window = args.window_ms if args.window_ms is not None else ctx.get("window_ms", DEFAULT_WINDOW_MS)
     emg_max = args.emg_max if args.emg_max is not None else ctx.get("emg_max")
     if emg_max is None:
         raise _fail("run", "the estimator file has no emg_max (MVC amplitudes): pass --emg-max with 8 values in V")
     try:
-        subject = bank.policies[0].subject
-        goals = bank_goals(bank)
-        wmap = weight_map(estimator_variant(est), calibrate_weights(bank, subject, goal_range=(goals[0], goals[-1])))
-        exo = subject.exoskeleton_arm() if args.assist == "transparent" else None
-        gain = {"emg_gain": args.emg_gain} if args.emg_gain is not None else {}
-        if gain and args.assist != "emg-proportional":
+        if args.emg_gain is not None and args.assist != "emg-proportional":
             raise ValueError(f"--emg-gain is used only by --assist emg-proportional, not {args.assist}")
-        ctrl = AssistController(bank, goal_model=est.to_linear(), weights=wmap, latency_ms=latency, window_ms=window, mode=args.assist, exoskeleton=exo, **gain)
+        goals = bank_goals(bank)
+        ctrl = assist_controller(bank, est.to_linear(), estimator_variant(est), mode=args.assist, latency_ms=latency, window_ms=window, emg_gain=args.emg_gain)
     except (AttributeError, ValueError) as e:
         raise _fail("run", _flagged(e)) from None
     specs = _specs(args)
@@ -221,23 +218,6 @@ def _stream_wearer(args) -> int:
     return 0
 
 
-def load_any_trials(paths, emg_max=None):
-    """Trials from recordings (``.h5``), LabRecorder files (``.xdf``) or trial files (``.npz``)."""
-    from ..trials import load_trials
-    from .recording import load_recording, read_xdf
-
-    out = []
-    for p in paths:
-        ext = os.path.splitext(p)[1].lower()
-        if ext in (".h5", ".hdf5"):
-            out.extend(load_recording(p).trials(emg_max))
-        elif ext == ".xdf":
-            out.extend(read_xdf(p, emg_max=emg_max).trials())
-        else:
-            out.extend(load_trials(p))
-    return out
-
-
 #: The simulated wearer's training throws for ``train --simulated``: the paper's two goals, in
 #: the exoskeleton at 0 MPa, in a session of their own (the stand-in streams session 0).
 SIMULATED_GOALS, SIMULATED_SESSION = (1.0, 3.0), 1
@@ -251,25 +231,11 @@ def _simulated_trials(seed: int, throws: int):
     return list(w.throw_trials(SIMULATED_GOALS, throws, session=SIMULATED_SESSION, condition="training"))
 
 
-def estimator_variant(est) -> dict:
-    """The variant fields `goalassist.study.estimation.weight_map` reads, from a loaded
-    estimator: its file's context (files from before ``--estimator`` are ``train123``: every
-    goal, calibrated weights) and its interval's half-width."""
-    context = getattr(est, "context_", {})
-    return {
-        "interval_halfwidth": est.interval_halfwidth_,
-        "name": context.get("variant", "train123"),
-        "sigmoid_a": context.get("sigmoid_a"),
-        "sigmoid_b": context.get("sigmoid_b"),
-        "map_x": np.asarray(context.get("map_x", []), dtype=np.float64),
-        "map_y": np.asarray(context.get("map_y", []), dtype=np.float64),
-    }
-
-
 def _train(args) -> int:
     from ..estimator import GoalEstimator
+    from ..assist import variant_maps
     from ..features import LATENCIES_MS, onset_features, select_latency, trial_groups
-    from ..study.estimation import variant_maps
+    from ..recordings import load_any_trials
 
     if (args.trials is None) == (args.simulated is None):
         raise _fail("train", "give either --trials FILE ... (recordings) or --simulated SEED (a simulated wearer's throws)")
@@ -289,7 +255,7 @@ def _train(args) -> int:
             n_groups = np.unique(trial_groups(trials)).size
             n_splits = min(5, n_groups)
             if n_splits < 2:
-                latency, table = 80.0, None
+                latency, table = DEFAULT_LATENCY_MS, None
             else:
                 sel = select_latency(trials, LATENCIES_MS, (args.window_ms,), n_splits=n_splits)
                 latency, table = sel.latency_ms, sel
@@ -315,7 +281,7 @@ def _train(args) -> int:
 
 def add_commands(sub) -> None:
     """Register ``run``, ``stream-wearer`` and ``train`` on the CLI's subparsers."""
-    from ..study.config import ASSIST_MODES, ESTIMATORS
+    from ..assist import ASSIST_MODES, ESTIMATORS
 
     run = sub.add_parser(
         "run",
@@ -383,7 +349,7 @@ def add_commands(sub) -> None:
     tr.add_argument("--throws", type=int, default=10, help="with --simulated: throws per goal (default 10)")
     tr.add_argument("--out", required=True, help="estimator file to write (.npz)")
     tr.add_argument("--latency-ms", type=float, default=None, help="feature latency (default: chosen by grouped CV over 60-100 ms)")
-    tr.add_argument("--window-ms", type=float, default=30.0, help="feature window (default 30 ms)")
+    tr.add_argument("--window-ms", type=float, default=DEFAULT_WINDOW_MS, help=f"feature window (default {DEFAULT_WINDOW_MS:g} ms)")
     tr.add_argument("--components", type=int, default=1, help="PLS components (default 1)")
     tr.add_argument("--estimator", choices=ESTIMATORS, default="train123",
                     help="goal-estimator variant, the names of the study's: paper (the nearest and farthest goals of the trials, and `run` blends a "

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import streams as S
+from .. import streams as S
 
 FAULTS = ("nan", "inf", "huge", "stall", "backwards", "silence", "jump")
 

@@ -10,15 +10,18 @@ import numpy as np
 import pytest
 
 import goalassist as ga
+from goalassist.wearer import SimulatedSubject
 from goalassist.estimator import EstimatorFileError
-from goalassist.lsl import EMG, MARKERS, ROBOT, Recorder, RecordingFileError, load_recording, marker, read_xdf
+from goalassist.realtime.recorder import Recorder
+from goalassist.recordings import RecordingFileError, load_recording, read_xdf
+from goalassist.streams import EMG, MARKERS, ROBOT, marker
 
 h5py = pytest.importorskip("h5py")
 
 
 @pytest.fixture(scope="module")
 def wearer():
-    return ga.SimulatedSubject(seed=2)
+    return SimulatedSubject(seed=2)
 
 
 @pytest.fixture(scope="module")
@@ -237,13 +240,13 @@ def test_stamps_from_other_machines_are_put_on_the_loop_clock(throws, wearer, re
         np.testing.assert_array_equal(a.q, b.q)
         np.testing.assert_array_equal(a.emg, b.emg)  # EMG paired with the robot exactly as on one clock
     np.testing.assert_allclose(ga.onset_features(trials, 80, 30)[0], ga.onset_features(ref, 80, 30)[0], rtol=1e-12)
-    # ga.load_trials reads recordings too, on the loop's clock.
-    via_load_trials = ga.load_trials(path)
+    # ga.load_any_trials reads recordings too, on the loop's clock.
+    via_load_trials = ga.load_any_trials(path)
     assert len(via_load_trials) == len(trials)
     for a, b in zip(via_load_trials, trials):
         assert a.equals(b)
     # Without the correction the streams do not even overlap in time.
-    raw = ga.lsl.Recording(got.emg, got.raw_times["emg"], got.robot, got.raw_times["robot"], markers=list(zip(got.raw_times["markers"], [m for _, m in marks])), meta=got.meta)
+    raw = ga.Recording(got.emg, got.raw_times["emg"], got.robot, got.raw_times["robot"], markers=list(zip(got.raw_times["markers"], [m for _, m in marks])), meta=got.meta)
     with pytest.raises(ValueError, match="no EMG during its robot samples"):
         raw.trials()
 
@@ -251,7 +254,7 @@ def test_stamps_from_other_machines_are_put_on_the_loop_clock(throws, wearer, re
 _WRITER = """
 import sys
 import numpy as np
-from goalassist.lsl.recording import Recorder
+from goalassist.realtime.recorder import Recorder
 
 rec = Recorder(sys.argv[1], {"emg_max": [1.0] * 8}, flush_every=0.02)
 t, i, flushes = 0.0, 0, 0

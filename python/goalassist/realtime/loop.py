@@ -22,12 +22,9 @@ window would include a tick still missing its EMG (a trial shorter than the late
 zero latency): then the loop waits for that EMG, at most ``emg_wait_ms``. EMG lagging by
 more than the latency plus the window is a fault.
 
-Stamps from other machines are put on the loop's clock first: each inlet's offset
-(``StreamInlet.time_correction``, measured while connecting and then every
-``clock_every_s``) is added to its stamps, the latest offset for the samples pulled after
-it. The offsets go into the recording, and `goalassist.lsl.load_recording` applies them
-by the same rule (see `goalassist.lsl.recording`). The watchdog's ordering check uses the
-raw stamps, which a new offset cannot move.
+Stamps from other machines are put on the loop's clock first, by each inlet's latest offset
+(``StreamInlet.time_correction``), the rule `goalassist.recordings` applies to a recording;
+the watchdog's ordering check uses the raw stamps, which a new offset cannot move.
 
 Because EMG and kinematics are paired by timestamp rather than by arrival, the controller
 sees for tick ``i`` the envelope at EMG sample ``2 i`` of the trial, exactly the sample the
@@ -39,7 +36,7 @@ Watchdog (a latched fault vents: 0 MPa on every tick, and the controller is not 
 * an inlet silent for longer than ``timeout_ms`` (default 20 ms), measured from the local
   arrival of its last sample; the loop wakes at least every millisecond to check; an inlet
   whose connection is lost (the sender died and its socket closed) faults at once;
-* a sample that is not finite or outside `Limits`;
+* a sample that is not finite or outside `Limits` (`goalassist.realtime.safety`);
 * a timestamp not later than the previous one of its stream (backwards or stalled clock);
 * at start-up: a stream whose channel count or nominal rate differs from its `StreamSpec`;
 * a fault of the controller itself (non-finite input, time going backwards).
@@ -48,18 +45,12 @@ Re-arming is explicit (`AssistLoop.request_rearm`: SIGUSR1 or ``rearm`` on stdin
 CLI); it resets the controller and the filters and checks the streams again. Stopping
 (`request_stop`: Ctrl-C, SIGTERM, ``session-end`` marker, duration or throw count reached)
 vents first, then the recording is closed. Between ticks the loop hands the recording's
-buffered samples to the file once a second (`goalassist.lsl.recording.Recorder`), so a
+buffered samples to the file once a second (`goalassist.realtime.recorder.Recorder`), so a
 loop that is killed loses at most the last second of its recording.
 
-Why the loop is Python: measured with ``benches/lsl_loop.py`` (95 s at 1 kHz, the stand-in
-in a second process, both under ``SCHED_FIFO``, on the 2-core machine at a load average of
-1.4), the loop answered a robot sample in 0.17 ms (p50) and 0.41 ms (p99), lost no sample,
-used 49 % of one core (a third of it liblsl's threads) and answered 0.077 % of the samples
-later than 1 ms: single ticks held up by the scheduler, and the backlog after stalls of the
-whole machine of 2-20 ms, which a Rust thread would share. What had made a Python tick slow
-was ``scipy.signal.sosfilt``'s per-call set-up (64 us for two samples), now the core's
-`EmgEnvelope` (1.4 us), and waiting for EMG that arrives after its robot sample, which the
-loop no longer does (above).
+Why the loop is Python: with the envelope filter in the core (`EmgEnvelope`, 1.4 us a
+sample) a tick answers the robot in 0.17 ms (p50) and 0.41 ms (p99) at 1 kHz
+(``benches/lsl_loop.py``; the README's "Speed" section), well inside the 1 ms of a tick.
 """
 
 from __future__ import annotations
@@ -76,42 +67,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..emg import ONSET_THRESHOLD, CausalEnvelope
-from . import streams as S
+from .. import streams as S
+from .safety import Limits, SampleGuard, layout_problem, safe_command
 
-#: The command range the outlet may carry (MPa).
-P_MIN, P_MAX = 0.0, 0.8
-
+#: What the loop is doing, as shown and recorded (``commands/table``'s ``phase`` column: the index).
 PHASES = ("waiting-for-onset", "assisting", "past-horizon", "fault", "no-emg", "released", "compensating", "following-emg")
 PHASE_CODE = {p: i for i, p in enumerate(PHASES)}
-
-
-def safe_command(u) -> np.ndarray:
-    """``u`` as a (2,) float array inside [0, 0.8] MPa; non-finite entries become 0 (vent)."""
-    a = np.asarray(u, dtype=np.float64).reshape(2)
-    a = np.where(np.isfinite(a), a, 0.0)
-    return np.clip(a, P_MIN, P_MAX)
-
-
-@dataclass(frozen=True)
-class Limits:
-    """Plausible ranges of the inputs; a sample outside them is a fault.
-
-    Attributes
-    ----------
-    emg : float
-        Largest |raw EMG| (V); surface EMG is a few mV, amplifier ranges are +-5 to 100 mV.
-    q : float
-        Largest |joint angle| (rad).
-    qd : float
-        Largest |joint velocity| (rad/s); fast throws reach about 15 rad/s.
-    pressure : (float, float)
-        Measured PAM pressure range (MPa gauge); the sensors read slightly below 0 at rest.
-    """
-
-    emg: float = 0.1
-    q: float = 2 * math.pi
-    qd: float = 50.0
-    pressure: tuple[float, float] = (-0.05, 1.0)
 
 
 @dataclass
@@ -162,15 +123,7 @@ class AssistLoop:
         self.rec = recorder
         self.log = log
         self.envelope = CausalEnvelope(S.EMG.rate, 8)
-        lim = self.cfg.limits
-        if not all(math.isfinite(v) for v in (lim.emg, lim.q, lim.qd, *lim.pressure)):
-            raise ValueError(f"limits must be finite, got {lim}")
-        # Each channel's plausible range, for the vectorised check of a chunk.
-        p_lo, p_hi = lim.pressure
-        self._bounds = {
-            "emg": (np.full(8, -lim.emg), np.full(8, lim.emg)),
-            "robot": (np.array([-lim.q, -lim.q, -lim.qd, -lim.qd, p_lo, p_lo]), np.array([lim.q, lim.q, lim.qd, lim.qd, p_hi, p_hi])),
-        }
+        self._guard = SampleGuard(self.cfg.limits, {"emg": self.cfg.emg.channels, "robot": self.cfg.robot.channels})
         self._stop = threading.Event()
         self._rearm = threading.Event()
         self.fault: str | None = None
@@ -220,7 +173,7 @@ class AssistLoop:
             self.inlets[role] = inlet
             if self.rec is not None:
                 self.rec.stream_info(role, info)
-            problem = self._layout_problem(role, spec, info)
+            problem = layout_problem(role, spec, info, self.cfg.rate_tolerance)
             if problem:
                 self._set_fault(problem)
         self.markers = None
@@ -268,14 +221,6 @@ class AssistLoop:
             if inlet is not None and role not in getattr(self, "_lost", ()):
                 self._measure_clock(role, inlet, 0.0)
 
-    def _layout_problem(self, role: str, spec: S.StreamSpec, info) -> str | None:
-        n, rate = info.channel_count(), info.nominal_srate()
-        if n != spec.n_channels:
-            return f"{role} stream '{info.name()}' has {n} channels; expected {spec.n_channels} ({', '.join(spec.channels)})"
-        if abs(rate - spec.rate) > self.cfg.rate_tolerance * spec.rate:
-            return f"{role} stream '{info.name()}' has a nominal rate of {rate:g} Hz; expected {spec.rate:g} Hz"
-        return None
-
     # --- state --------------------------------------------------------------------------
 
     def _set_fault(self, reason: str) -> None:
@@ -317,7 +262,7 @@ class AssistLoop:
             self._set_fault(f"cannot re-arm: the {' and '.join(sorted(self._lost))} inlet is lost; restart the loop once the sender is back")
             return
         for role, spec in (("emg", self.cfg.emg), ("robot", self.cfg.robot)):
-            problem = self._layout_problem(role, spec, self.inlets[role].info())
+            problem = layout_problem(role, spec, self.inlets[role].info(), self.cfg.rate_tolerance)
             if problem:
                 self._set_fault(problem)
                 return
@@ -345,7 +290,7 @@ class AssistLoop:
         self._env = None
         self._ticks = 0
         self._late: deque = deque()
-        self._last_ts = {"emg": -math.inf, "robot": -math.inf}
+        self._guard.restart()
         self._started = {"emg": False, "robot": False}
         self._arrival = {"emg": math.nan, "robot": math.nan}
         self._last_push = -math.inf
@@ -388,7 +333,7 @@ class AssistLoop:
                     # Check the whole chunk first: a bad sample faults before any EMG that
                     # arrived with it is looked at, and before the samples ahead of it are used.
                     if self.fault is None:
-                        problem = self._check_chunk("robot", self._rob_buf[: len(ts_list)], ts_list)
+                        problem = self._guard.check_chunk("robot", self._rob_buf[: len(ts_list)], ts_list)
                         if problem:
                             self._set_fault(problem)
                     for k in range(len(ts_list)):
@@ -460,7 +405,7 @@ class AssistLoop:
         if self._silences:
             return ""
         self._silences += 1
-        lag = self._arrival[role] - (self._last_ts[role] + self.clock_offset[role])
+        lag = self._arrival[role] - (self._guard.last_ts[role] + self.clock_offset[role])
         if not math.isfinite(lag):
             return ""
         return (f"; its last sample arrived {lag * 1e3:.1f} ms after its own timestamp (the sender's lag"
@@ -498,44 +443,6 @@ class AssistLoop:
             elif event == "session-end" and self.cfg.stop_on_session_end:
                 self.request_stop("session-end marker")
 
-    def _check_chunk(self, role: str, data: np.ndarray, ts) -> str | None:
-        """The first problem in a chunk of samples (`_check`'s message), or None.
-
-        A chunk of good samples, by far the common case, is judged by one vectorised test;
-        only a chunk with a problem is walked sample by sample, for the first message."""
-        lo, hi = self._bounds[role]
-        if ts[0] > self._last_ts[role] and np.all((data >= lo) & (data <= hi)) and (len(ts) == 1 or np.all(np.diff(ts) > 0)):
-            self._last_ts[role] = float(ts[-1])
-            return None
-        for k in range(len(ts)):
-            problem = self._check(role, data[k], float(ts[k]))
-            if problem:
-                return problem
-        return None
-
-    def _check(self, role: str, x: np.ndarray, ts: float) -> str | None:
-        """A problem with one sample (`ts`: the sender's raw stamp, which must increase), or None."""
-        lim = self.cfg.limits
-        if not ts > self._last_ts[role]:
-            what = "stalled (repeated)" if ts == self._last_ts[role] else "went backwards"
-            return f"{role} timestamps {what}: {ts:.6f} s after {self._last_ts[role]:.6f} s"
-        self._last_ts[role] = ts
-        names = self.cfg.emg.channels if role == "emg" else self.cfg.robot.channels
-        bad = ~np.isfinite(x)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            return f"{role} channel {names[i]} is not finite ({x[i]}) at t = {ts:.6f} s"
-        if role == "emg":
-            over = np.abs(x) > lim.emg
-            rng = f"|x| <= {lim.emg:g} V"
-        else:
-            over = np.r_[np.abs(x[0:2]) > lim.q, np.abs(x[2:4]) > lim.qd, (x[4:6] < lim.pressure[0]) | (x[4:6] > lim.pressure[1])]
-            rng = f"|q| <= {lim.q:.3g} rad, |qd| <= {lim.qd:g} rad/s, p in [{lim.pressure[0]:g}, {lim.pressure[1]:g}] MPa"
-        if over.any():
-            i = int(np.flatnonzero(over)[0])
-            return f"{role} channel {names[i]} = {x[i]:.6g} is out of range ({rng}) at t = {ts:.6f} s"
-        return None
-
     def _pull_emg(self, now: float) -> None:
         ts = self._pull(self.inlets["emg"], "emg", timeout=0.0, max_samples=self._emg_buf.shape[0], dest_obj=self._emg_buf, as_numpy=True)
         n = len(ts)
@@ -547,7 +454,7 @@ class AssistLoop:
         if self.rec is not None:
             self.rec.emg(self._emg_buf[:n], ts, now)
         if self.fault is None:
-            problem = self._check_chunk("emg", self._emg_buf[:n], ts)
+            problem = self._guard.check_chunk("emg", self._emg_buf[:n], ts)
             if problem:
                 self._set_fault(problem)
         if self.fault is not None:
