@@ -17,7 +17,7 @@ import numpy as np
 
 import goalassist as ga
 from goalassist import _core
-from goalassist.wearer.subject import ThrowRun
+from goalassist.wearer.throw_run import ThrowRun
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
 from reference.wearer_tick import PythonThrow  # noqa: E402

@@ -88,7 +88,7 @@ def test_an_aim_drifted_short_of_the_release_point_still_plans():
     """After a run of long misses the aim correction can ask for a throw closer than the hand
     lets go (a 57-throw assisted session of the hardware stand-in did, and crashed it): the
     plan then aims at the nearest distance the geometry allows, and the throw goes on."""
-    from goalassist.wearer.subject import AIM_MARGIN
+    from goalassist.wearer.throw_run import AIM_MARGIN
 
     w = ga.SimulatedSubject(seed=0)
     w._aim[True].c = np.array([-1.5, 0.0])  # aim(1 m) = -0.5 m

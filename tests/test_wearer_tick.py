@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from goalassist.wearer import SimulatedSubject
-from goalassist.wearer.subject import ThrowRun
+from goalassist.wearer.throw_run import ThrowRun
 from reference.wearer_tick import PythonThrow
 
 RTOL = 1e-9

@@ -48,7 +48,7 @@ from ..emg import motion_onset
 from ..planning import plan_throw
 from ..policy_io import save_policies
 from ..wearer import CHANNELS
-from ..wearer.subject import _NA, _NQ
+from ..wearer.throw_run import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
 from .config import BANKS, ESTIMATORS, StudyConfig, mode_condition
