@@ -1,18 +1,20 @@
 """The simulated assist study (all subjects SIMULATED): the paper's experiment on model wearers.
 
 Modules
-    config      `StudyConfig`, the estimator variants, the sweep parameters
-    protocol    what a subject goes through (NR, NA, familiarisation, A, A5, goal given)
-    estimation  the goal-estimator variants and their checks
-    pipeline    the tasks of one subject and `run_study`
-    engine      joblib locally or a Dask cluster
-    results     `StudyResult` (``results.json``, `StudyResult.load`)
-    stats       intervals, tests, effect sizes, mixed models
-    analysis    the statistics of a result
-    report      ``report.md`` from saved results; `write_report`
-    figures     the figures, from saved results only
-    sweep       sensitivity analyses over wearer and controller parameters
-    harness     the falsification checks of the simulation (``goalassist check-harness``)
+    config           `StudyConfig`, the estimator variants, the sweep parameters
+    protocol         what a subject goes through (NR, NA, familiarisation, A, A5, goal given)
+    estimation       the goal-estimator variants and their checks
+    pipeline         the tasks of one subject and `run_study`
+    engine           joblib locally or a Dask cluster
+    results          `StudyResult` (``results.json``, `StudyResult.load`)
+    stats            intervals, tests, effect sizes, mixed models
+    analysis         the statistics of a result
+    report           ``report.md`` from saved results; `write_report`
+    report_sections  the sections of ``report.md``, its verdict and conclusions
+    markdown         how the report writes numbers and tables
+    figures          the figures, from saved results only
+    sweep            sensitivity analyses over wearer and controller parameters
+    harness          the falsification checks of the simulation (``goalassist check-harness``)
 """
 
 from .config import BANKS, ESTIMATORS, StudyConfig
