@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from goalassist import plots
 from goalassist.study import StudyResult, figures
 
 FUNCTIONS = [figures.plot_policy_states, figures.plot_blend_vs_optimal, figures.plot_goal_features, figures.plot_mvc, figures.plot_shoot_rate]
@@ -38,8 +37,12 @@ def test_each_figure_is_a_labelled_figure(result, func):
     assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_the_old_module_name_still_works():
-    assert plots.plot_mvc is figures.plot_mvc
+def test_the_old_module_names_are_gone():
+    import importlib
+
+    for old in ("goalassist.plots", "goalassist.report", "goalassist.simulated_subject", "goalassist.lsl"):
+        with pytest.raises(ModuleNotFoundError):
+            importlib.import_module(old)
 
 
 def test_goal_figure_has_one_axis_per_quantity(result):
