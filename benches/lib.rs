@@ -11,7 +11,7 @@ use nalgebra::{SVector, Vector2};
 pub fn controller() -> AssistController {
     let goal = GoalModel { coef: SVector::<f64, 12>::from_fn(|i, _| if i < 8 { 2.0 } else { 0.0 }), intercept: 1.0 };
     let map = WeightMap::monotone(vec![1.0, 2.0, 3.0], vec![0.0, 0.77, 1.0], 2).expect("valid map");
-    AssistController::new(throw_bank(lbc::DEFAULT_TEMPERATURE), goal, map, 80.0, 30.0).expect("valid controller")
+    AssistController::new(throw_bank(lbc::DEFAULT_TEMPERATURE), goal, map, lbc::limits::DEFAULT_LATENCY_MS, lbc::limits::DEFAULT_WINDOW_MS).expect("valid controller")
 }
 
 /// [`controller`] in `mode`: "lbc-clock", "lbc-phase" or "transparent" (the default robot's
@@ -22,7 +22,7 @@ pub fn controller_in(mode: &str) -> AssistController {
         "lbc-phase" => AssistMode::LbcPhase,
         "emg-proportional" => AssistMode::EmgProportional(lbc::EmgProportional::new(lbc::myoelectric::DEFAULT_GAIN, [0.8; 2]).expect("valid gain")),
         _ => {
-            let links = ilqr::TwoLinkArm::new(ilqr::TwoLinkArmParams { masses: [1.0, 0.6], lengths: [0.3162, 0.34], coms: [0.15, 0.12], inertias: [0.010, 0.004], gravity: 9.81, damping: [0.0, 0.0] }).expect("valid links");
+            let links = ilqr::TwoLinkArm::new(ilqr::TwoLinkArmParams { masses: [1.0, 0.6], lengths: [0.3162, 0.34], coms: [0.15, 0.12], inertias: [0.010, 0.004], gravity: ilqr::GRAVITY, damping: [0.0, 0.0] }).expect("valid links");
             AssistMode::Transparent(ExoCompensation::new(links, [ilqr::testing::burdened_pam(); 2]).expect("valid PAMs"))
         }
     };
@@ -61,7 +61,7 @@ pub fn wearer_plan() -> WearerPlan {
         lengths: [0.3083, 0.3315],
         coms: [0.1390, 0.1887],
         inertias: [0.03369, 0.04413],
-        gravity: 9.81,
+        gravity: ilqr::GRAVITY,
         damping: [0.1, 0.1],
     })
     .expect("valid arm");

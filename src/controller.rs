@@ -89,152 +89,159 @@ impl MakeController for Settings<'_> {
     }
 }
 
-#[pymethods]
-impl PyAssistController {
-    /// `goal_model = (coef (12,), intercept)` maps the raw features to the goal (m);
-    /// `weights` maps the goal to the blend weights.
-    #[new]
-    #[pyo3(signature = (blend, goal_model, weights, latency_ms = 80.0, window_ms = 30.0, mode = "lbc-clock", exoskeleton = None, emg_gain = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        blend: &Bound<'_, PyBlendedPolicy>,
-        goal_model: &Bound<'_, PyAny>,
-        weights: &Bound<'_, PyWeightMap>,
-        latency_ms: f64,
-        window_ms: f64,
-        mode: &str,
-        exoskeleton: Option<&Bound<'_, PyAny>>,
-        emg_gain: Option<f64>,
-    ) -> PyResult<Self> {
-        let (coef, intercept): (Bound<'_, PyAny>, f64) = goal_model.extract().or_else(|_| value_error("goal_model must be a (coef, intercept) pair"))?;
-        let coef = nalgebra::SVector::<f64, 12>::from_row_slice(&values(&coef, "goal_model coef", &[12])?);
-        if !MODES.contains(&mode) {
-            return value_error(format!("mode must be one of {}, got {mode:?}", MODES.join(", ")));
+/// `AssistController`'s methods, with the crate's defaults in the constructor's signature.
+macro_rules! controller_methods {
+    (() latency_ms = $latency_ms:tt, window_ms = $window_ms:tt, mode = $mode:tt) => {
+        #[pymethods]
+        impl PyAssistController {
+            /// `goal_model = (coef (12,), intercept)` maps the raw features to the goal (m);
+            /// `weights` maps the goal to the blend weights.
+            #[new]
+            #[pyo3(signature = (blend, goal_model, weights, latency_ms = $latency_ms, window_ms = $window_ms, mode = $mode, exoskeleton = None, emg_gain = None))]
+            #[allow(clippy::too_many_arguments)]
+            fn new(
+                blend: &Bound<'_, PyBlendedPolicy>,
+                goal_model: &Bound<'_, PyAny>,
+                weights: &Bound<'_, PyWeightMap>,
+                latency_ms: f64,
+                window_ms: f64,
+                mode: &str,
+                exoskeleton: Option<&Bound<'_, PyAny>>,
+                emg_gain: Option<f64>,
+            ) -> PyResult<Self> {
+                let (coef, intercept): (Bound<'_, PyAny>, f64) = goal_model.extract().or_else(|_| value_error("goal_model must be a (coef, intercept) pair"))?;
+                let coef = nalgebra::SVector::<f64, 12>::from_row_slice(&values(&coef, "goal_model coef", &[12])?);
+                if !MODES.contains(&mode) {
+                    return value_error(format!("mode must be one of {}, got {mode:?}", MODES.join(", ")));
+                }
+                let exoskeleton = match exoskeleton {
+                    None => None,
+                    Some(_) if mode != "transparent" => return value_error(format!("exoskeleton is used only by mode 'transparent', not {mode:?}")),
+                    Some(e) => Some(e.cast::<PyTwoLinkArm>().map_err(|_| pyo3::exceptions::PyValueError::new_err("exoskeleton must be a TwoLinkArm (the robot's links alone)"))?.get().inner),
+                };
+                let emg_gain = match emg_gain {
+                    Some(_) if mode != "emg-proportional" => return value_error(format!("emg_gain is used only by mode 'emg-proportional', not {mode:?}")),
+                    Some(g) => g,
+                    None => lbc::myoelectric::DEFAULT_GAIN,
+                };
+                let settings = Settings { goal: GoalModel { coef, intercept }, weights: &weights.get().inner, latency_ms, window_ms, mode, exoskeleton, emg_gain };
+                Ok(Self { inner: AnyController::build(&blend.get().inner, &settings)? })
+            }
+
+            /// One tick at time `t` (s): EMG envelopes (8, fraction of MVC), joint angles and
+            /// velocities (2), pressures (2, MPa). Returns the command (2, MPa), always in 0-0.8.
+            fn tick<'py>(
+                &mut self,
+                py: Python<'py>,
+                t: f64,
+                emg: &Bound<'py, PyAny>,
+                q: &Bound<'py, PyAny>,
+                qd: &Bound<'py, PyAny>,
+                pressure: &Bound<'py, PyAny>,
+            ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                let m = Measurement { emg: raw_vector(emg, "emg")?, q: raw_vector(q, "q")?, qd: raw_vector(qd, "qd")?, pressure: raw_vector(pressure, "pressure")? };
+                with_controller!(&mut self.inner, c => {
+                    let command = crate::errors::no_panic("AssistController.tick", || *c.tick(t, &m).value())?;
+                    Ok(vector_out(py, &command))
+                })
+            }
+
+            /// Fill in the EMG envelopes (8, fraction of MVC) of the tick `ticks_ago` ticks before
+            /// the newest (0 = the newest), for EMG that arrived after its robot sample: a tick's
+            /// command never depends on its own EMG, so the live loop ticks on and fills it in before
+            /// the onset averages it. Returns False if that tick is no longer in the feature history
+            /// (or is from before a `reset`); a `ValueError` if the onset already averaged it.
+            /// Non-finite envelopes latch a fault, as in `tick`.
+            fn revise_emg(&mut self, ticks_ago: &Bound<'_, PyAny>, emg: &Bound<'_, PyAny>) -> PyResult<bool> {
+                let ticks_ago = crate::errors::count_arg(ticks_ago, "ticks_ago", usize::MAX / 2)?;
+                let emg = raw_vector(emg, "emg")?;
+                match with_controller!(&mut self.inner, c => c.revise_emg(ticks_ago, &emg)) {
+                    Ok(()) => Ok(true),
+                    Err(lbc::LateEmg::NotInHistory) => Ok(false),
+                    Err(lbc::LateEmg::AlreadyUsed) => value_error(format!("ticks_ago = {ticks_ago}: the onset's goal estimate has already averaged that tick's EMG")),
+                }
+            }
+
+            /// The ball left the hand at `t` (s, the clock of `tick`; e.g. a fingertip sensor's
+            /// marker): from the first tick at or after `t` the command ramps linearly from the one in
+            /// force (at most the bank's largest planned command, per channel) to 0 MPa over 50 ms and
+            /// stays there until `reset()`; the policy's tail is never commanded. A second call keeps the first time; a non-finite `t` latches a fault.
+            fn release(&mut self, t: f64) {
+                with_controller!(&mut self.inner, c => c.release(t))
+            }
+
+            /// When the ball left the hand (s), once `release` was called since the last `reset`.
+            #[getter]
+            fn release_time(&self) -> Option<f64> {
+                with_controller!(&self.inner, c => c.release_time())
+            }
+
+            /// Back to waiting for an onset; clears a fault.
+            fn reset(&mut self) {
+                with_controller!(&mut self.inner, c => c.reset())
+            }
+
+            #[getter]
+            fn phase(&self) -> &'static str {
+                with_controller!(&self.inner, c => c.phase()).as_str()
+            }
+            #[getter]
+            fn step(&self) -> Option<usize> {
+                match with_controller!(&self.inner, c => c.phase()) {
+                    lbc::Phase::Assisting { step } => Some(step),
+                    _ => None,
+                }
+            }
+            #[getter]
+            fn goal_estimate(&self) -> Option<f64> {
+                with_controller!(&self.inner, c => c.goal_estimate())
+            }
+            #[getter]
+            fn fault(&self) -> bool {
+                with_controller!(&self.inner, c => c.fault()).is_some()
+            }
+            /// Why the controller faulted (e.g. "qd1 above the joint speed limit"), or `None`.
+            #[getter]
+            fn fault_reason(&self) -> Option<&'static str> {
+                with_controller!(&self.inner, c => c.fault()).map(|f| f.as_str())
+            }
+            #[getter]
+            fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                PyArray1::from_slice(py, with_controller!(&self.inner, c => c.weights()))
+            }
+            #[getter]
+            fn alphas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                PyArray1::from_slice(py, with_controller!(&self.inner, c => c.alphas()))
+            }
+            /// The assist mode: "lbc-clock", "lbc-phase" or "transparent".
+            #[getter]
+            fn mode(&self) -> &'static str {
+                with_controller!(&self.inner, c => c.mode().as_str())
+            }
+            /// The estimated movement phase (knots of the bank, real) in mode "lbc-phase" once the
+            /// onset is past, else `None`.
+            #[getter]
+            fn phase_estimate(&self) -> Option<f64> {
+                with_controller!(&self.inner, c => c.phase_estimate()).map(|(s, _)| s)
+            }
+            /// The estimated speed relative to the plan (1 = on time) in mode "lbc-phase", else `None`.
+            #[getter]
+            fn phase_rate(&self) -> Option<f64> {
+                with_controller!(&self.inner, c => c.phase_estimate()).map(|(_, r)| r)
+            }
+            #[getter]
+            fn latency_ticks(&self) -> usize {
+                with_controller!(&self.inner, c => c.latency_ticks())
+            }
+            #[getter]
+            fn window_ticks(&self) -> usize {
+                with_controller!(&self.inner, c => c.window_ticks())
+            }
         }
-        let exoskeleton = match exoskeleton {
-            None => None,
-            Some(_) if mode != "transparent" => return value_error(format!("exoskeleton is used only by mode 'transparent', not {mode:?}")),
-            Some(e) => Some(e.cast::<PyTwoLinkArm>().map_err(|_| pyo3::exceptions::PyValueError::new_err("exoskeleton must be a TwoLinkArm (the robot's links alone)"))?.get().inner),
-        };
-        let emg_gain = match emg_gain {
-            Some(_) if mode != "emg-proportional" => return value_error(format!("emg_gain is used only by mode 'emg-proportional', not {mode:?}")),
-            Some(g) => g,
-            None => lbc::myoelectric::DEFAULT_GAIN,
-        };
-        let settings = Settings { goal: GoalModel { coef, intercept }, weights: &weights.get().inner, latency_ms, window_ms, mode, exoskeleton, emg_gain };
-        Ok(Self { inner: AnyController::build(&blend.get().inner, &settings)? })
-    }
-
-    /// One tick at time `t` (s): EMG envelopes (8, fraction of MVC), joint angles and
-    /// velocities (2), pressures (2, MPa). Returns the command (2, MPa), always in 0-0.8.
-    fn tick<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-        emg: &Bound<'py, PyAny>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        pressure: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let m = Measurement { emg: raw_vector(emg, "emg")?, q: raw_vector(q, "q")?, qd: raw_vector(qd, "qd")?, pressure: raw_vector(pressure, "pressure")? };
-        with_controller!(&mut self.inner, c => {
-            let command = crate::errors::no_panic("AssistController.tick", || *c.tick(t, &m).value())?;
-            Ok(vector_out(py, &command))
-        })
-    }
-
-    /// Fill in the EMG envelopes (8, fraction of MVC) of the tick `ticks_ago` ticks before
-    /// the newest (0 = the newest), for EMG that arrived after its robot sample: a tick's
-    /// command never depends on its own EMG, so the live loop ticks on and fills it in before
-    /// the onset averages it. Returns False if that tick is no longer in the feature history
-    /// (or is from before a `reset`); a `ValueError` if the onset already averaged it.
-    /// Non-finite envelopes latch a fault, as in `tick`.
-    fn revise_emg(&mut self, ticks_ago: &Bound<'_, PyAny>, emg: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let ticks_ago = crate::errors::count_arg(ticks_ago, "ticks_ago", usize::MAX / 2)?;
-        let emg = raw_vector(emg, "emg")?;
-        match with_controller!(&mut self.inner, c => c.revise_emg(ticks_ago, &emg)) {
-            Ok(()) => Ok(true),
-            Err(lbc::LateEmg::NotInHistory) => Ok(false),
-            Err(lbc::LateEmg::AlreadyUsed) => value_error(format!("ticks_ago = {ticks_ago}: the onset's goal estimate has already averaged that tick's EMG")),
-        }
-    }
-
-    /// The ball left the hand at `t` (s, the clock of `tick`; e.g. a fingertip sensor's
-    /// marker): from the first tick at or after `t` the command ramps linearly from the one in
-    /// force (at most the bank's largest planned command, per channel) to 0 MPa over 50 ms and
-    /// stays there until `reset()`; the policy's tail is never commanded. A second call keeps the first time; a non-finite `t` latches a fault.
-    fn release(&mut self, t: f64) {
-        with_controller!(&mut self.inner, c => c.release(t))
-    }
-
-    /// When the ball left the hand (s), once `release` was called since the last `reset`.
-    #[getter]
-    fn release_time(&self) -> Option<f64> {
-        with_controller!(&self.inner, c => c.release_time())
-    }
-
-    /// Back to waiting for an onset; clears a fault.
-    fn reset(&mut self) {
-        with_controller!(&mut self.inner, c => c.reset())
-    }
-
-    #[getter]
-    fn phase(&self) -> &'static str {
-        with_controller!(&self.inner, c => c.phase()).as_str()
-    }
-    #[getter]
-    fn step(&self) -> Option<usize> {
-        match with_controller!(&self.inner, c => c.phase()) {
-            lbc::Phase::Assisting { step } => Some(step),
-            _ => None,
-        }
-    }
-    #[getter]
-    fn goal_estimate(&self) -> Option<f64> {
-        with_controller!(&self.inner, c => c.goal_estimate())
-    }
-    #[getter]
-    fn fault(&self) -> bool {
-        with_controller!(&self.inner, c => c.fault()).is_some()
-    }
-    /// Why the controller faulted (e.g. "qd1 above the joint speed limit"), or `None`.
-    #[getter]
-    fn fault_reason(&self) -> Option<&'static str> {
-        with_controller!(&self.inner, c => c.fault()).map(|f| f.as_str())
-    }
-    #[getter]
-    fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, with_controller!(&self.inner, c => c.weights()))
-    }
-    #[getter]
-    fn alphas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, with_controller!(&self.inner, c => c.alphas()))
-    }
-    /// The assist mode: "lbc-clock", "lbc-phase" or "transparent".
-    #[getter]
-    fn mode(&self) -> &'static str {
-        with_controller!(&self.inner, c => c.mode().as_str())
-    }
-    /// The estimated movement phase (knots of the bank, real) in mode "lbc-phase" once the
-    /// onset is past, else `None`.
-    #[getter]
-    fn phase_estimate(&self) -> Option<f64> {
-        with_controller!(&self.inner, c => c.phase_estimate()).map(|(s, _)| s)
-    }
-    /// The estimated speed relative to the plan (1 = on time) in mode "lbc-phase", else `None`.
-    #[getter]
-    fn phase_rate(&self) -> Option<f64> {
-        with_controller!(&self.inner, c => c.phase_estimate()).map(|(_, r)| r)
-    }
-    #[getter]
-    fn latency_ticks(&self) -> usize {
-        with_controller!(&self.inner, c => c.latency_ticks())
-    }
-    #[getter]
-    fn window_ticks(&self) -> usize {
-        with_controller!(&self.inner, c => c.window_ticks())
-    }
+    };
 }
+
+lbc::signature_defaults!(controller_methods!());
 
 
 /// Index of the first sample with shoulder velocity `qd_shoulder[i] > threshold` (rad/s), or

@@ -13,29 +13,18 @@ pub trait PyResultExt<T> {
     fn py(self) -> PyResult<T>;
 }
 
-impl<T> PyResultExt<T> for Result<T, ilqr::Error> {
-    fn py(self) -> PyResult<T> {
-        self.map_err(|e| PyValueError::new_err(e.to_string()))
-    }
+/// Each core error type as the Python exception it is.
+macro_rules! py_result {
+    ($($error:ty => $exception:ident),* $(,)?) => {
+        $(impl<T> PyResultExt<T> for Result<T, $error> {
+            fn py(self) -> PyResult<T> {
+                self.map_err(|e| $exception::new_err(e.to_string()))
+            }
+        })*
+    };
 }
 
-impl<T> PyResultExt<T> for Result<T, lbc::Error> {
-    fn py(self) -> PyResult<T> {
-        self.map_err(|e| PyValueError::new_err(e.to_string()))
-    }
-}
-
-impl<T> PyResultExt<T> for Result<T, wearer::Error> {
-    fn py(self) -> PyResult<T> {
-        self.map_err(|e| PyValueError::new_err(e.to_string()))
-    }
-}
-
-impl<T> PyResultExt<T> for Result<T, lbc::bank_io::BankFileError> {
-    fn py(self) -> PyResult<T> {
-        self.map_err(|e| PolicyFileError::new_err(e.to_string()))
-    }
-}
+py_result!(ilqr::Error => PyValueError, lbc::Error => PyValueError, wearer::Error => PyValueError, lbc::bank_io::BankFileError => PolicyFileError);
 
 pub fn value_error<T>(msg: impl Into<String>) -> PyResult<T> {
     Err(PyValueError::new_err(msg.into()))

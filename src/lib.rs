@@ -7,6 +7,7 @@ mod controller;
 mod envelope;
 mod convert;
 mod errors;
+mod fields;
 mod models;
 mod solve;
 mod solver;
@@ -28,15 +29,14 @@ mod _core {
     #[pymodule_export]
     use crate::models::{hand_jacobian, hand_position, PyArmPam, PyLinearModel, PyMuscleArm, PyMuscleArmPam, PyPamParams, PyTwoLinkArm};
     #[pymodule_export]
-    use crate::solve::solve;
-    #[pymodule_export]
-    use crate::solver::{solve_many, PySolver};
+    use crate::solver::{solve, solve_many, PySolver};
     #[pymodule_export]
     use crate::wearer_throw::PyWearerThrow;
 
     /// The documented size and duration limits, for callers that check before calling.
     #[pymodule_init]
     fn init(m: &pyo3::Bound<'_, pyo3::types::PyModule>) -> pyo3::PyResult<()> {
+        crate::models::add_parameter_properties(m.py())?;
         m.add("MAX_HORIZON", ilqr::limits::MAX_HORIZON)?;
         m.add("MAX_ITER", ilqr::limits::MAX_ITER)?;
         m.add("MAX_POLICIES", lbc::MAX_POLICIES)?;
@@ -45,11 +45,16 @@ mod _core {
         // The defaults, from their one home in the crates (Python shows these).
         let (settings, weights) = (ilqr::Settings::default(), ilqr::CostWeights::<1, 1>::default());
         m.add("DEFAULT_MAX_ITER", settings.max_iter)?;
-        m.add("DEFAULT_TOL", settings.tol_cost)?;
+        m.add("DEFAULT_TOL", ilqr::DEFAULT_TOL)?;
         m.add("DEFAULT_LIMIT_WEIGHT", weights.limit_weight)?;
         m.add("DEFAULT_LIMIT_WIDTH", weights.limit_width)?;
         m.add("DEFAULT_TEMPERATURE", lbc::DEFAULT_TEMPERATURE)?;
         m.add("ONSET_THRESHOLD", lbc::onset::DEFAULT_ONSET_THRESHOLD)?;
+        m.add("DEFAULT_LATENCY_MS", lbc::limits::DEFAULT_LATENCY_MS)?;
+        m.add("DEFAULT_WINDOW_MS", lbc::limits::DEFAULT_WINDOW_MS)?;
+        m.add("DEFAULT_MODE", lbc::limits::DEFAULT_MODE)?;
+        m.add("GRAVITY", ilqr::GRAVITY)?;
+        m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;
         Ok(())
     }
 }

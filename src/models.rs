@@ -12,7 +12,10 @@ use pyo3::types::PyTuple;
 pub use crate::dispatch::{AnyLinear, AnyModel};
 use crate::convert::{matrix, matrix_out, positive_dt, raw_vector, trajectory, trajectory_out, values, vector, vector_out};
 use crate::errors::{value_error, PyResultExt};
+use crate::fields::{add_properties, arguments};
+use ilqr::params::Fields;
 use numpy::PyUntypedArrayMethods;
+use pyo3::IntoPyObjectExt;
 
 fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 2]> {
     let v = values(obj, name, &[2])?;
@@ -174,104 +177,69 @@ pub struct PyTwoLinkArm {
     pub inner: TwoLinkArm,
 }
 
-model_pymethods!(PyTwoLinkArm via inner [sizes dynamics] {
-    #[new]
-    #[pyo3(signature = (masses, lengths, coms, inertias, gravity = 9.81, damping = None))]
-    fn new(
-        masses: &Bound<'_, PyAny>,
-        lengths: &Bound<'_, PyAny>,
-        coms: &Bound<'_, PyAny>,
-        inertias: &Bound<'_, PyAny>,
-        gravity: f64,
-        damping: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let damping = match damping {
-            Some(d) => pair(d, "damping")?,
-            None => [0.0, 0.0],
-        };
-        let p = TwoLinkArmParams {
-            masses: pair(masses, "masses")?,
-            lengths: pair(lengths, "lengths")?,
-            coms: pair(coms, "coms")?,
-            inertias: pair(inertias, "inertias")?,
-            gravity,
-            damping,
-        };
-        Ok(Self { inner: TwoLinkArm::new(p).py()? })
-    }
+/// `TwoLinkArm`'s methods, with the crate's default gravity in the signature.
+macro_rules! two_link_arm_methods {
+    (() tol = $tol:tt, gravity = $gravity:tt) => {
+        model_pymethods!(PyTwoLinkArm via inner [sizes dynamics] {
+            #[new]
+            #[pyo3(signature = (masses, lengths, coms, inertias, gravity = $gravity, damping = None))]
+            fn new(
+                masses: &Bound<'_, PyAny>,
+                lengths: &Bound<'_, PyAny>,
+                coms: &Bound<'_, PyAny>,
+                inertias: &Bound<'_, PyAny>,
+                gravity: f64,
+                damping: Option<&Bound<'_, PyAny>>,
+            ) -> PyResult<Self> {
+                let damping = match damping {
+                    Some(d) => pair(d, "damping")?,
+                    None => [0.0, 0.0],
+                };
+                let p = TwoLinkArmParams {
+                    masses: pair(masses, "masses")?,
+                    lengths: pair(lengths, "lengths")?,
+                    coms: pair(coms, "coms")?,
+                    inertias: pair(inertias, "inertias")?,
+                    gravity,
+                    damping,
+                };
+                Ok(Self { inner: TwoLinkArm::new(p).py()? })
+            }
 
-    #[getter]
-    fn masses(&self) -> (f64, f64) {
-        let [a, b] = self.inner.params().masses;
-        (a, b)
-    }
-    #[getter]
-    fn lengths(&self) -> (f64, f64) {
-        let [a, b] = self.inner.params().lengths;
-        (a, b)
-    }
-    #[getter]
-    fn coms(&self) -> (f64, f64) {
-        let [a, b] = self.inner.params().coms;
-        (a, b)
-    }
-    #[getter]
-    fn inertias(&self) -> (f64, f64) {
-        let [a, b] = self.inner.params().inertias;
-        (a, b)
-    }
-    #[getter]
-    fn gravity(&self) -> f64 {
-        self.inner.params().gravity
-    }
-    #[getter]
-    fn damping(&self) -> (f64, f64) {
-        let [a, b] = self.inner.params().damping;
-        (a, b)
-    }
+            fn forward_dynamics<'py>(
+                &self,
+                py: Python<'py>,
+                q: &Bound<'py, PyAny>,
+                qd: &Bound<'py, PyAny>,
+                tau: &Bound<'py, PyAny>,
+            ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                let (q, qd, tau) = (vector::<2>(q, "q")?, vector::<2>(qd, "qd")?, vector::<2>(tau, "tau")?);
+                Ok(vector_out(py, &self.inner.forward_dynamics(&q, &qd, &tau)))
+            }
 
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, qd, tau) = (vector::<2>(q, "q")?, vector::<2>(qd, "qd")?, vector::<2>(tau, "tau")?);
-        Ok(vector_out(py, &self.inner.forward_dynamics(&q, &qd, &tau)))
-    }
+            fn mass_matrix<'py>(&self, py: Python<'py>, q2: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+                if !q2.is_finite() {
+                    return value_error("q2 must be finite");
+                }
+                matrix_out(py, &self.inner.mass_matrix(q2))
+            }
 
-    fn mass_matrix<'py>(&self, py: Python<'py>, q2: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if !q2.is_finite() {
-            return value_error("q2 must be finite");
-        }
-        matrix_out(py, &self.inner.mass_matrix(q2))
-    }
+            fn hand_position<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                Ok(vector_out(py, &self.inner.hand_position(&vector::<2>(q, "q")?)))
+            }
 
-    fn hand_position<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vector_out(py, &self.inner.hand_position(&vector::<2>(q, "q")?)))
-    }
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+                Ok((slf.get_type().into_any(), arguments(slf.py(), None, &slf.get().inner)?))
+            }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let s = slf.get();
-        let args = (s.masses(), s.lengths(), s.coms(), s.inertias(), s.gravity(), s.damping());
-        Ok((slf.get_type().into_any(), args.into_pyobject(slf.py())?))
-    }
+            fn __repr__(&self) -> String {
+                format!("TwoLinkArm({})", self.inner.keywords())
+            }
+        });
+    };
+}
 
-    fn __repr__(&self) -> String {
-        let p = self.inner.params();
-        let t = |v: [f64; 2]| format!("({:?}, {:?})", v[0], v[1]);
-        format!(
-            "TwoLinkArm(masses={}, lengths={}, coms={}, inertias={}, gravity={:?}, damping={})",
-            t(p.masses),
-            t(p.lengths),
-            t(p.coms),
-            t(p.inertias),
-            p.gravity,
-            t(p.damping)
-        )
-    }
-});
+ilqr::signature_defaults!(two_link_arm_methods!());
 
 /// One McKibben PAM on a pulley: Tondu-Lopez force, first-order pressure lag. Angles in rad, lengths in m, pressure in MPa.
 #[pyclass(name = "PamParams", module = "goalassist._core", frozen, eq)]
@@ -339,91 +307,6 @@ impl PyPamParams {
         Ok(Self { inner: p })
     }
 
-    #[getter]
-    fn alpha0(&self) -> f64 {
-        self.inner.alpha0
-    }
-    #[getter]
-    fn k(&self) -> f64 {
-        self.inner.k
-    }
-    #[getter]
-    fn l0(&self) -> f64 {
-        self.inner.l0
-    }
-    #[getter]
-    fn r0(&self) -> f64 {
-        self.inner.r0
-    }
-    #[getter]
-    fn rp(&self) -> f64 {
-        self.inner.rp
-    }
-    #[getter]
-    fn q0(&self) -> f64 {
-        self.inner.q0
-    }
-    #[getter]
-    fn eps0(&self) -> f64 {
-        self.inner.eps0
-    }
-    #[getter]
-    fn eps_max(&self) -> f64 {
-        self.inner.eps_max
-    }
-    #[getter]
-    fn p_max(&self) -> f64 {
-        self.inner.p_max
-    }
-    #[getter]
-    fn tc_rise(&self) -> f64 {
-        self.inner.tc_rise
-    }
-    #[getter]
-    fn tc_fall(&self) -> f64 {
-        self.inner.tc_fall
-    }
-    #[getter]
-    fn kappa(&self) -> f64 {
-        self.inner.kappa
-    }
-    #[getter]
-    fn slack_width(&self) -> f64 {
-        self.inner.slack_width
-    }
-    #[getter]
-    fn force_gain(&self) -> f64 {
-        self.inner.force_gain
-    }
-    #[getter]
-    fn passive_stiffness(&self) -> f64 {
-        self.inner.passive_stiffness
-    }
-    #[getter]
-    fn passive_contraction(&self) -> f64 {
-        self.inner.passive_contraction
-    }
-    #[getter]
-    fn passive_width(&self) -> f64 {
-        self.inner.passive_width
-    }
-    #[getter]
-    fn braid_friction(&self) -> f64 {
-        self.inner.braid_friction
-    }
-    #[getter]
-    fn joint_coulomb(&self) -> f64 {
-        self.inner.joint_coulomb
-    }
-    #[getter]
-    fn joint_viscous(&self) -> f64 {
-        self.inner.joint_viscous
-    }
-    #[getter]
-    fn friction_velocity(&self) -> f64 {
-        self.inner.friction_velocity
-    }
-
     /// Contraction at joint angle `q` (clamped) and its derivative.
     fn contraction(&self, q: f64) -> (f64, f64) {
         self.inner.contraction(q)
@@ -455,26 +338,11 @@ impl PyPamParams {
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let p = &slf.get().inner;
-        let args = [
-            p.alpha0, p.k, p.l0, p.r0, p.rp, p.q0, p.eps0, p.eps_max, p.p_max, p.tc_rise, p.tc_fall, p.kappa, p.slack_width,
-            p.force_gain, p.passive_stiffness, p.passive_contraction, p.passive_width, p.braid_friction, p.joint_coulomb,
-            p.joint_viscous, p.friction_velocity,
-        ];
-        Ok((slf.get_type().into_any(), PyTuple::new(slf.py(), args)?))
+        Ok((slf.get_type().into_any(), arguments(slf.py(), None, &slf.get().inner)?))
     }
 
     fn __repr__(&self) -> String {
-        let p = &self.inner;
-        format!(
-            "PamParams(alpha0={:?}, k={:?}, l0={:?}, r0={:?}, rp={:?}, q0={:?}, eps0={:?}, eps_max={:?}, p_max={:?}, \
-             tc_rise={:?}, tc_fall={:?}, kappa={:?}, slack_width={:?}, force_gain={:?}, passive_stiffness={:?}, \
-             passive_contraction={:?}, passive_width={:?}, braid_friction={:?}, joint_coulomb={:?}, joint_viscous={:?}, \
-             friction_velocity={:?})",
-            p.alpha0, p.k, p.l0, p.r0, p.rp, p.q0, p.eps0, p.eps_max, p.p_max, p.tc_rise, p.tc_fall, p.kappa, p.slack_width,
-            p.force_gain, p.passive_stiffness, p.passive_contraction, p.passive_width, p.braid_friction, p.joint_coulomb,
-            p.joint_viscous, p.friction_velocity
-        )
+        format!("PamParams({})", self.inner.keywords())
     }
 }
 
@@ -725,50 +593,6 @@ model_pymethods!(PyMuscleArm via inner [sizes dynamics limits muscles] {
         let [a, b] = self.inner.arm().params().lengths;
         (a, b)
     }
-    #[getter]
-    fn f_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.muscles().f_max)
-    }
-    #[getter]
-    fn optimal_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.muscles().optimal_lengths)
-    }
-    #[getter]
-    fn moment_arms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let m = self.inner.muscles().moment_arms;
-        matrix_out(py, &nalgebra::SMatrix::<f64, 2, 6>::from_fn(|j, i| m[j][i]))
-    }
-    #[getter]
-    fn optimal_angles(&self) -> (f64, f64) {
-        let [a, b] = self.inner.muscles().optimal_angles;
-        (a, b)
-    }
-    #[getter]
-    fn passive_stretch(&self) -> f64 {
-        self.inner.muscles().passive_stretch
-    }
-    #[getter]
-    fn max_shortening_velocity(&self) -> f64 {
-        self.inner.muscles().max_shortening_velocity
-    }
-    #[getter]
-    fn t_act(&self) -> f64 {
-        self.inner.muscles().activation.t_act
-    }
-    #[getter]
-    fn t_deact(&self) -> f64 {
-        self.inner.muscles().activation.t_deact
-    }
-    #[getter]
-    fn activation_steepness(&self) -> f64 {
-        self.inner.muscles().activation.steepness
-    }
-    #[getter]
-    fn torque_gain(&self) -> (f64, f64) {
-        let [a, b] = self.inner.torque_gain();
-        (a, b)
-    }
-
     /// Normalised muscle lengths (fascicle length / optimal length) at joint angles `q`.
     fn muscle_lengths<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(vector_out(py, &self.inner.lengths(&vector::<2>(q, "q")?)))
@@ -776,41 +600,12 @@ model_pymethods!(PyMuscleArm via inner [sizes dynamics limits muscles] {
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let s = slf.get();
-        let py = slf.py();
-        let m = s.inner.muscles();
-        let args = (
-            s.arm(),
-            s.f_max(py),
-            s.optimal_lengths(py),
-            s.moment_arms(py)?,
-            s.optimal_angles(),
-            m.passive_stretch,
-            m.activation.t_act,
-            m.activation.t_deact,
-            m.activation.steepness,
-            s.torque_gain(),
-            m.max_shortening_velocity,
-        );
-        Ok((slf.get_type().into_any(), args.into_pyobject(py)?))
+        let arm = s.arm().into_bound_py_any(slf.py())?;
+        Ok((slf.get_type().into_any(), arguments(slf.py(), Some(arm), &s.inner)?))
     }
 
     fn __repr__(&self) -> String {
-        let m = self.inner.muscles();
-        format!(
-            "MuscleArm({}, f_max={:?}, optimal_lengths={:?}, moment_arms={:?}, optimal_angles={:?}, passive_stretch={:?}, \
-             t_act={:?}, t_deact={:?}, activation_steepness={:?}, torque_gain={:?}, max_shortening_velocity={:?})",
-            PyTwoLinkArm { inner: *self.inner.arm() }.__repr__(),
-            m.f_max,
-            m.optimal_lengths,
-            m.moment_arms,
-            m.optimal_angles,
-            m.passive_stretch,
-            m.activation.t_act,
-            m.activation.t_deact,
-            m.activation.steepness,
-            self.inner.torque_gain(),
-            m.max_shortening_velocity
-        )
+        format!("MuscleArm({}, {})", self.arm().__repr__(), self.inner.keywords())
     }
 });
 
@@ -851,3 +646,10 @@ model_pymethods!(PyMuscleArmPam via inner [sizes dynamics limits muscles pams] {
         format!("MuscleArmPam({}, pam=({}, {}))", self.muscle_arm().__repr__(), a.__repr__(), b.__repr__())
     }
 });
+
+/// The parameter classes' attributes, from the crates' tables.
+pub fn add_parameter_properties(py: Python<'_>) -> PyResult<()> {
+    add_properties::<PyTwoLinkArm, _>(py, |a| &a.inner)?;
+    add_properties::<PyPamParams, _>(py, |p| &p.inner)?;
+    add_properties::<PyMuscleArm, _>(py, |m| &m.inner)
+}

@@ -1,5 +1,5 @@
-//! `_core.solve`: one iLQR (or, with motor noise, iLQG) solve of a model under the quadratic
-//! cost, GIL released.
+//! The problem's parts from Python (the quadratic cost, the bounds, the motor noise) and the
+//! solution as a dict: what `_core.solve`, `Solver` and `solve_many` share.
 
 use ilqr::{ControlBounds, CostWeights, Dynamics, MotorNoise, QuadraticCost, Solution};
 use nalgebra::SVector;
@@ -8,7 +8,6 @@ use pyo3::types::PyDict;
 
 use crate::convert::{bound_vector, matrices_out, trajectory_out, vector, weight};
 use crate::errors::{value_error, PyResultExt};
-use crate::solver::{build, Spec};
 
 fn item<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
     Ok(d.get_item(key)?.filter(|v| !v.is_none()))
@@ -82,34 +81,4 @@ pub fn solution_dict<'py, const NX: usize, const NU: usize>(py: Python<'py>, s: 
     trace.set_item("step_length", s.trace.iter().map(|t| t.step_length).collect::<Vec<_>>())?;
     d.set_item("trace", trace)?;
     Ok(d)
-}
-
-/// Solve `min cost` (the expected cost under motor noise of standard deviation
-/// `noise_scale |u| + noise_constant`) from `x0` over `horizon` steps of `dt`, started from
-/// the controls `u_init` and, when given, the state guess `x_init` (multiple shooting);
-/// returns a dict of arrays.
-#[pyfunction]
-#[pyo3(signature = (model, x0, horizon, dt, cost, u_init = None, u_min = None, u_max = None, max_iter = None, tol = 1e-8, noise_scale = None, noise_constant = None, x_init = None))]
-#[allow(clippy::too_many_arguments)]
-pub fn solve<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyAny>,
-    x0: Bound<'py, PyAny>,
-    horizon: Bound<'py, PyAny>,
-    dt: f64,
-    cost: &'py Bound<'py, PyDict>,
-    u_init: Option<Bound<'py, PyAny>>,
-    u_min: Option<Bound<'py, PyAny>>,
-    u_max: Option<Bound<'py, PyAny>>,
-    max_iter: Option<Bound<'py, PyAny>>,
-    tol: f64,
-    noise_scale: Option<Bound<'py, PyAny>>,
-    noise_constant: Option<Bound<'py, PyAny>>,
-    x_init: Option<Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let spec = Spec::new(model.clone(), &horizon, dt, cost.clone(), u_min, u_max, max_iter.as_ref(), tol, noise_scale, noise_constant)?;
-    let mut problem = build(&spec)?;
-    problem.load(&x0, u_init.as_ref(), x_init.as_ref())?;
-    py.detach(|| crate::errors::no_panic("solve", || problem.run(false, 0)))?.py()?;
-    problem.result(py)
 }

@@ -31,22 +31,11 @@ impl<'py> Spec<'py> {
     /// `solve`'s problem arguments, converted: `horizon` and `max_iter` are Python ints of any
     /// size checked against their documented maxima (a `ValueError` naming them, never an
     /// `OverflowError`), `max_iter = None` is the default, `tol` goes to the settings.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        model: Bound<'py, PyAny>,
-        horizon: &Bound<'py, PyAny>,
-        dt: f64,
-        cost: Bound<'py, PyDict>,
-        u_min: Option<Bound<'py, PyAny>>,
-        u_max: Option<Bound<'py, PyAny>>,
-        max_iter: Option<&Bound<'py, PyAny>>,
-        tol: f64,
-        noise_scale: Option<Bound<'py, PyAny>>,
-        noise_constant: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Self> {
+    pub fn new(model: Bound<'py, PyAny>, horizon: &Bound<'py, PyAny>, dt: f64, cost: Bound<'py, PyDict>, o: Options<'py>) -> PyResult<Self> {
         let horizon = count_arg(horizon, "horizon", MAX_HORIZON)?;
-        let max_iter = max_iter.map(|m| count_arg(m, "max_iter", MAX_ITER)).transpose()?.unwrap_or(Settings::default().max_iter);
-        let settings = Settings::with_tolerance(max_iter, tol);
+        let max_iter = o.max_iter.map(|m| count_arg(&m, "max_iter", MAX_ITER)).transpose()?.unwrap_or(Settings::default().max_iter);
+        let settings = Settings::with_tolerance(max_iter, o.tol);
+        let (u_min, u_max, noise_scale, noise_constant) = (o.u_min, o.u_max, o.noise_scale, o.noise_constant);
         Ok(Self { model, horizon, dt: positive_dt(dt)?, cost, u_min, u_max, noise_scale, noise_constant, settings })
     }
 }
@@ -136,89 +125,116 @@ pub struct PySolver {
     solved: bool,
 }
 
-#[pymethods]
-impl PySolver {
-    #[new]
-    #[pyo3(signature = (model, horizon, dt, cost, u_min = None, u_max = None, max_iter = None, tol = 1e-8, noise_scale = None, noise_constant = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new<'py>(
-        model: Bound<'py, PyAny>,
-        horizon: Bound<'py, PyAny>,
-        dt: f64,
-        cost: Bound<'py, PyDict>,
-        u_min: Option<Bound<'py, PyAny>>,
-        u_max: Option<Bound<'py, PyAny>>,
-        max_iter: Option<Bound<'py, PyAny>>,
-        tol: f64,
-        noise_scale: Option<Bound<'py, PyAny>>,
-        noise_constant: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Self> {
-        let spec = Spec::new(model, &horizon, dt, cost, u_min, u_max, max_iter.as_ref(), tol, noise_scale, noise_constant)?;
-        Ok(Self { inner: build(&spec)?, solved: false })
-    }
+type Arg<'py> = Option<Bound<'py, PyAny>>;
 
-    /// Solve from `x0` (with the state guess `x_init` when given); `warm=True` starts from the
-    /// previous solution shifted by `shift` knots.
-    #[pyo3(signature = (x0, u_init = None, warm = false, shift = None, x_init = None))]
-    fn solve<'py>(
-        &mut self,
-        py: Python<'py>,
-        x0: Bound<'py, PyAny>,
-        u_init: Option<Bound<'py, PyAny>>,
-        warm: bool,
-        shift: Option<Bound<'py, PyAny>>,
-        x_init: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        if warm && u_init.is_some() {
-            return value_error("u_init: give u_init or warm=True, not both");
+/// `solve`, `Solver` and `solve_many`, which share the problem's options: one list of them
+/// (`$a`, `tol`, `$b`, in their order), from which the signatures, `Options` and the keys of
+/// `solve_many` are written, with the crate's default `tol`.
+macro_rules! solve_items {
+    (() tol = $tol:tt, gravity = $gravity:tt) => {
+        solve_items!(@ [u_min, u_max, max_iter] tol = $tol [noise_scale, noise_constant]);
+    };
+    (@ [$($a:ident),*] tol = $tol:tt [$($b:ident),*]) => {
+        /// The problem's options: `solve`'s arguments after `u_init` but `x_init`.
+        pub struct Options<'py> {
+            $($a: Arg<'py>,)*
+            tol: f64,
+            $($b: Arg<'py>,)*
         }
-        if warm && x_init.is_some() {
-            return value_error("x_init: give x_init or warm=True, not both");
-        }
-        if warm && !self.solved {
-            return value_error("warm: warm=True needs a previous solve of this Solver");
-        }
-        let shift = shift.map(|s| count_arg(&s, "shift", usize::MAX)).transpose()?.unwrap_or(0);
-        self.inner.load(&x0, u_init.as_ref(), x_init.as_ref())?;
-        let inner = &mut self.inner;
-        py.detach(|| crate::errors::no_panic("Solver.solve", || inner.run(warm, shift)))?.py()?;
-        self.solved = true;
-        self.inner.result(py)
-    }
 
-    /// Replace the model (the same kind as the one the Solver was made for) and/or the cost of
-    /// later solves; the workspace and the last solution (what `warm=True` starts from) are
-    /// kept, the bounds are the given `u_min`/`u_max` inside the new model's limits.
-    #[pyo3(signature = (model = None, cost = None))]
-    fn update(&mut self, model: Option<Bound<'_, PyAny>>, cost: Option<Bound<'_, PyAny>>) -> PyResult<()> {
-        let cost = cost.map(|c| c.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("cost must be a dict of cost terms"))).transpose()?;
-        self.inner.update(model.as_ref(), cost.as_ref())
-    }
+        /// Solve `min cost` (the expected cost under motor noise of standard deviation
+        /// `noise_scale |u| + noise_constant`) from `x0` over `horizon` steps of `dt`, started from
+        /// the controls `u_init` and, when given, the state guess `x_init` (multiple shooting);
+        /// returns a dict of arrays.
+        #[pyfunction]
+        #[pyo3(signature = (model, x0, horizon, dt, cost, u_init = None, $($a = None,)* tol = $tol, $($b = None,)* x_init = None))]
+        #[allow(clippy::too_many_arguments)]
+        pub fn solve<'py>(
+            py: Python<'py>,
+            model: Bound<'py, PyAny>,
+            x0: Bound<'py, PyAny>,
+            horizon: Bound<'py, PyAny>,
+            dt: f64,
+            cost: Bound<'py, PyDict>,
+            u_init: Arg<'py>,
+            $($a: Arg<'py>,)*
+            tol: f64,
+            $($b: Arg<'py>,)*
+            x_init: Arg<'py>,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            let mut problem = build(&Spec::new(model, &horizon, dt, cost, Options { $($a,)* tol, $($b,)* })?)?;
+            problem.load(&x0, u_init.as_ref(), x_init.as_ref())?;
+            py.detach(|| crate::errors::no_panic("solve", || problem.run(false, 0)))?.py()?;
+            problem.result(py)
+        }
+
+        #[pymethods]
+        impl PySolver {
+            #[new]
+            #[pyo3(signature = (model, horizon, dt, cost, $($a = None,)* tol = $tol, $($b = None,)*))]
+            #[allow(clippy::too_many_arguments)]
+            fn new<'py>(model: Bound<'py, PyAny>, horizon: Bound<'py, PyAny>, dt: f64, cost: Bound<'py, PyDict>, $($a: Arg<'py>,)* tol: f64, $($b: Arg<'py>,)*) -> PyResult<Self> {
+                Ok(Self { inner: build(&Spec::new(model, &horizon, dt, cost, Options { $($a,)* tol, $($b,)* })?)?, solved: false })
+            }
+
+            /// Solve from `x0` (with the state guess `x_init` when given); `warm=True` starts from the
+            /// previous solution shifted by `shift` knots.
+            #[pyo3(signature = (x0, u_init = None, warm = false, shift = None, x_init = None))]
+            fn solve<'py>(&mut self, py: Python<'py>, x0: Bound<'py, PyAny>, u_init: Arg<'py>, warm: bool, shift: Arg<'py>, x_init: Arg<'py>) -> PyResult<Bound<'py, PyDict>> {
+                if warm && u_init.is_some() {
+                    return value_error("u_init: give u_init or warm=True, not both");
+                }
+                if warm && x_init.is_some() {
+                    return value_error("x_init: give x_init or warm=True, not both");
+                }
+                if warm && !self.solved {
+                    return value_error("warm: warm=True needs a previous solve of this Solver");
+                }
+                let shift = shift.map(|s| count_arg(&s, "shift", usize::MAX)).transpose()?.unwrap_or(0);
+                self.inner.load(&x0, u_init.as_ref(), x_init.as_ref())?;
+                let inner = &mut self.inner;
+                py.detach(|| crate::errors::no_panic("Solver.solve", || inner.run(warm, shift)))?.py()?;
+                self.solved = true;
+                self.inner.result(py)
+            }
+
+            /// Replace the model (the same kind as the one the Solver was made for) and/or the cost of
+            /// later solves; the workspace and the last solution (what `warm=True` starts from) are
+            /// kept, the bounds are the given `u_min`/`u_max` inside the new model's limits.
+            #[pyo3(signature = (model = None, cost = None))]
+            fn update(&mut self, model: Arg<'_>, cost: Arg<'_>) -> PyResult<()> {
+                let cost = cost.map(|c| c.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("cost must be a dict of cost terms"))).transpose()?;
+                self.inner.update(model.as_ref(), cost.as_ref())
+            }
+        }
+
+        /// A solver built and loaded with its start, from a dict of `solve`'s arguments.
+        fn problem<'py>(d: &Bound<'py, PyDict>) -> PyResult<Box<dyn Problem>> {
+            let known = ["model", "x0", "cost", "horizon", "dt", "u_init", "x_init", $(stringify!($a),)* "tol", $(stringify!($b),)*];
+            for key in d.keys() {
+                let k: String = key.extract()?;
+                if !known.contains(&k.as_str()) {
+                    return value_error(format!("unknown key {k:?}; known: {}", known.join(", ")));
+                }
+            }
+            let get = |k: &str| -> PyResult<Arg<'py>> { Ok(d.get_item(k)?.filter(|v| !v.is_none())) };
+            let need = |k: &str| -> PyResult<Bound<'py, PyAny>> { get(k)?.ok_or_else(|| PyValueError::new_err(format!("{k} is required"))) };
+            let real = |k: &str, v: Bound<'py, PyAny>| -> PyResult<f64> { v.extract::<f64>().or_else(|_| value_error(format!("{k} must be a real number"))) };
+            let cost = need("cost")?.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("cost must be a dict of cost terms"))?;
+            let dt = real("dt", need("dt")?)?;
+            let tol = get("tol")?.map(|v| real("tol", v)).transpose()?.unwrap_or(ilqr::DEFAULT_TOL);
+            let options = Options { $($a: get(stringify!($a))?,)* tol, $($b: get(stringify!($b))?,)* };
+            let mut p = build(&Spec::new(need("model")?, &need("horizon")?, dt, cost, options)?)?;
+            p.load(&need("x0")?, get("u_init")?.as_ref(), get("x_init")?.as_ref())?;
+            Ok(p)
+        }
+    };
 }
+
+ilqr::signature_defaults!(solve_items!());
 
 fn at_index(i: usize, e: PyErr, py: Python<'_>) -> PyErr {
     PyValueError::new_err(format!("problems[{i}]: {}", e.value(py)))
-}
-
-/// A solver built and loaded with its start.
-fn problem<'py>(d: &Bound<'py, PyDict>) -> PyResult<Box<dyn Problem>> {
-    let known = ["model", "x0", "cost", "horizon", "dt", "u_init", "x_init", "u_min", "u_max", "max_iter", "tol", "noise_scale", "noise_constant"];
-    for key in d.keys() {
-        let k: String = key.extract()?;
-        if !known.contains(&k.as_str()) {
-            return value_error(format!("unknown key {k:?}; known: {}", known.join(", ")));
-        }
-    }
-    let get = |k: &str| -> PyResult<Option<Bound<'py, PyAny>>> { Ok(d.get_item(k)?.filter(|v| !v.is_none())) };
-    let need = |k: &str| -> PyResult<Bound<'py, PyAny>> { get(k)?.ok_or_else(|| PyValueError::new_err(format!("{k} is required"))) };
-    let real = |k: &str, v: Bound<'py, PyAny>| -> PyResult<f64> { v.extract::<f64>().or_else(|_| value_error(format!("{k} must be a real number"))) };
-    let cost = need("cost")?.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("cost must be a dict of cost terms"))?;
-    let dt = real("dt", need("dt")?)?;
-    let tol = get("tol")?.map(|v| real("tol", v)).transpose()?.unwrap_or(Settings::default().tol_cost);
-    let spec = Spec::new(need("model")?, &need("horizon")?, dt, cost, get("u_min")?, get("u_max")?, get("max_iter")?.as_ref(), tol, get("noise_scale")?, get("noise_constant")?)?;
-    let mut p = build(&spec)?;
-    p.load(&need("x0")?, get("u_init")?.as_ref(), get("x_init")?.as_ref())?;
-    Ok(p)
 }
 
 /// Solve independent problems (dicts of `solve`'s arguments) on all cores, GIL released;

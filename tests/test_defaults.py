@@ -8,6 +8,7 @@ import re
 import numpy as np
 
 import goalassist as ga
+from goalassist import _core
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -19,7 +20,8 @@ def rust_default_arm():
     for key in ("masses", "lengths", "coms", "inertias", "damping"):
         m = re.search(rf"{key}: \[([^\]]+)\]", body)
         vals[key] = tuple(float(v) for v in m.group(1).split(","))
-    vals["gravity"] = float(re.search(r"gravity: ([0-9.]+)", body).group(1))
+    gravity = re.search(r"gravity: ([0-9.]+|crate::GRAVITY)", body).group(1)
+    vals["gravity"] = _core.GRAVITY if gravity == "crate::GRAVITY" else float(gravity)
     return vals
 
 

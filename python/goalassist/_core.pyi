@@ -24,14 +24,25 @@ DEFAULT_LIMIT_WEIGHT: float
 DEFAULT_LIMIT_WIDTH: float
 DEFAULT_TEMPERATURE: float
 ONSET_THRESHOLD: float
+DEFAULT_LATENCY_MS: float
+DEFAULT_WINDOW_MS: float
+DEFAULT_MODE: str
+GRAVITY: float
+# The actuator's pressure range is 0-PRESSURE_MAX (MPa).
+PRESSURE_MAX: float
 
 __all__ = [
+    "DEFAULT_LATENCY_MS",
     "DEFAULT_LIMIT_WEIGHT",
     "DEFAULT_LIMIT_WIDTH",
     "DEFAULT_MAX_ITER",
+    "DEFAULT_MODE",
     "DEFAULT_TEMPERATURE",
     "DEFAULT_TOL",
+    "DEFAULT_WINDOW_MS",
+    "GRAVITY",
     "ONSET_THRESHOLD",
+    "PRESSURE_MAX",
     "MAX_HORIZON",
     "MAX_ITER",
     "MAX_LATENCY_MS",
@@ -114,27 +125,48 @@ class PamParams:
         joint_viscous: float | None = None,
         friction_velocity: float | None = None,
     ) -> Self: ...
-    alpha0: float
-    k: float
-    l0: float
-    r0: float
-    rp: float
-    q0: float
-    eps0: float
-    eps_max: float
-    p_max: float
-    tc_rise: float
-    tc_fall: float
-    kappa: float
-    slack_width: float
-    force_gain: float
-    passive_stiffness: float
-    passive_contraction: float
-    passive_width: float
-    braid_friction: float
-    joint_coulomb: float
-    joint_viscous: float
-    friction_velocity: float
+    @property
+    def alpha0(self) -> float: ...
+    @property
+    def k(self) -> float: ...
+    @property
+    def l0(self) -> float: ...
+    @property
+    def r0(self) -> float: ...
+    @property
+    def rp(self) -> float: ...
+    @property
+    def q0(self) -> float: ...
+    @property
+    def eps0(self) -> float: ...
+    @property
+    def eps_max(self) -> float: ...
+    @property
+    def p_max(self) -> float: ...
+    @property
+    def tc_rise(self) -> float: ...
+    @property
+    def tc_fall(self) -> float: ...
+    @property
+    def kappa(self) -> float: ...
+    @property
+    def slack_width(self) -> float: ...
+    @property
+    def force_gain(self) -> float: ...
+    @property
+    def passive_stiffness(self) -> float: ...
+    @property
+    def passive_contraction(self) -> float: ...
+    @property
+    def passive_width(self) -> float: ...
+    @property
+    def braid_friction(self) -> float: ...
+    @property
+    def joint_coulomb(self) -> float: ...
+    @property
+    def joint_viscous(self) -> float: ...
+    @property
+    def friction_velocity(self) -> float: ...
     def contraction(self, q: float) -> tuple[float, float]: ...
     def force(self, p: float, eps: float) -> tuple[float, float, float]: ...
     def torque(self, p: float, q: float) -> tuple[float, float, float]: ...

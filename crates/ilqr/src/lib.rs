@@ -16,6 +16,7 @@ pub mod limits;
 pub mod models;
 pub mod noise;
 pub mod parallel;
+pub mod params;
 pub mod smooth;
 pub mod solution;
 pub mod solver;
@@ -29,3 +30,25 @@ pub use models::{ArmPam, LinearModel, MuscleArm, MuscleArmPam, MuscleParams, Pam
 pub use noise::MotorNoise;
 pub use solution::{Solution, Status, TraceEntry};
 pub use solver::{Ilqr, Settings};
+
+/// The defaults the interfaces show in their signatures, each written once, here, as a
+/// literal: Python reads a compiled signature's defaults only when they are literals, so a
+/// binding gets them through `ilqr::signature_defaults!(cb!(args))`, which is
+/// `cb! { (args) tol = 1e-8, gravity = 9.81 }`. [`DEFAULT_TOL`] and [`GRAVITY`] are made from it.
+#[macro_export]
+macro_rules! signature_defaults {
+    ($cb:ident ! ($($args:tt)*)) => {
+        $cb! { ($($args)*) tol = 1e-8, gravity = 9.81 }
+    };
+}
+
+macro_rules! define_defaults {
+    (() tol = $tol:literal, gravity = $gravity:literal) => {
+        /// The default tolerance of both stopping tests ([`Settings::tol_cost`], [`Settings::tol_feedforward`]).
+        pub const DEFAULT_TOL: f64 = $tol;
+        /// Standard gravity (m/s^2), the arm model's default.
+        pub const GRAVITY: f64 = $gravity;
+    };
+}
+
+signature_defaults!(define_defaults!());

@@ -70,8 +70,8 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             max_iter: 200,
-            tol_cost: 1e-8,
-            tol_feedforward: 1e-8,
+            tol_cost: crate::DEFAULT_TOL,
+            tol_feedforward: crate::DEFAULT_TOL,
             mu_init: 0.0,
             mu_min: 1e-6,
             mu_max: 1e10,

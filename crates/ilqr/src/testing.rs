@@ -131,7 +131,7 @@ pub fn default_subject_arm() -> crate::TwoLinkArm {
         lengths: [0.3162, 0.34],
         coms: [0.14196347027027026, 0.1958684291970803],
         inertias: [0.030416033199585385, 0.04178585963306006],
-        gravity: 9.81,
+        gravity: crate::GRAVITY,
         damping: [0.1, 0.1],
     })
     .expect("valid arm")

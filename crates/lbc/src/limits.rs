@@ -23,6 +23,33 @@ use crate::error::{invalid, Error};
 pub const MAX_LATENCY_MS: f64 = 2000.0;
 /// Longest feature window (ms).
 pub const MAX_WINDOW_MS: f64 = 2000.0;
+/// The controller's defaults that interfaces show in their signatures, each written once,
+/// here, as a literal (Python reads a compiled signature's defaults only when they are
+/// literals): `lbc::signature_defaults!(cb!(args))` is
+/// `cb! { (args) latency_ms = 80.0, window_ms = 30.0, mode = "lbc-clock" }`: the feature
+/// window of the goal estimate, `window_ms` long and ending `latency_ms` before the onset,
+/// and the paper's assist mode. [`DEFAULT_LATENCY_MS`], [`DEFAULT_WINDOW_MS`] and
+/// [`DEFAULT_MODE`] are made from it.
+#[macro_export]
+macro_rules! signature_defaults {
+    ($cb:ident ! ($($args:tt)*)) => {
+        $cb! { ($($args)*) latency_ms = 80.0, window_ms = 30.0, mode = "lbc-clock" }
+    };
+}
+
+macro_rules! define_defaults {
+    (() latency_ms = $latency:literal, window_ms = $window:literal, mode = $mode:literal) => {
+        /// Default feature latency before the onset (ms).
+        pub const DEFAULT_LATENCY_MS: f64 = $latency;
+        /// Default feature window (ms).
+        pub const DEFAULT_WINDOW_MS: f64 = $window;
+        /// Default assist mode (the name of [`crate::AssistMode::LbcClock`]).
+        pub const DEFAULT_MODE: &str = $mode;
+    };
+}
+
+signature_defaults!(define_defaults!());
+
 /// Longest history (latency + window) in ticks: 12 features x 8 bytes x 100 000 = 9.6 MB.
 pub const MAX_HISTORY_TICKS: usize = 100_000;
 
@@ -42,8 +69,8 @@ pub const MAX_JOINT_ACCEL: f64 = 3000.0;
 pub const JOINT_JUMP_TOLERANCE: f64 = 0.05;
 /// Pressure sensor tolerance around `[0, 0.8]` MPa.
 pub const PRESSURE_TOLERANCE: f64 = 0.1;
-/// The actuator's pressure range (MPa).
-pub const PRESSURE_MAX: f64 = 0.8;
+/// The actuator's pressure range is `[0, PRESSURE_MAX]` MPa (its home is the PAM model's).
+pub use ilqr::models::pam::PRESSURE_MAX;
 
 /// Which envelope bound a measurement broke (joint index 0 = shoulder, 1 = elbow).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,6 +150,8 @@ mod tests {
         assert!(check_durations(80.0, 1e12, 0.01).unwrap_err().to_string().contains("window_ms"));
         assert!(check_durations(2000.0, 2000.0, 1e-6).is_err());
         assert_eq!(check_durations(80.0, 30.0, 0.01).unwrap(), (8, 3));
+        assert_eq!(check_durations(DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS, 0.001).unwrap(), (80, 30));
+        assert_eq!(crate::AssistMode::LbcClock.as_str(), DEFAULT_MODE);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use proptest::prelude::*;
 
 /// The robot's links of `goalassist.ExoskeletonLinks()` on the default subject's joint axes.
 fn exo_links() -> TwoLinkArm {
-    TwoLinkArm::new(TwoLinkArmParams { masses: [1.0, 0.6], lengths: [0.3162, 0.34], coms: [0.15, 0.12], inertias: [0.010, 0.004], gravity: 9.81, damping: [0.0, 0.0] }).unwrap()
+    TwoLinkArm::new(TwoLinkArmParams { masses: [1.0, 0.6], lengths: [0.3162, 0.34], coms: [0.15, 0.12], inertias: [0.010, 0.004], gravity: ilqr::GRAVITY, damping: [0.0, 0.0] }).unwrap()
 }
 
 fn exo() -> ExoCompensation {
@@ -22,7 +22,7 @@ fn exo() -> ExoCompensation {
 fn controller(bank: BlendedPolicy<8, 2>, goal: f64, mode: AssistMode) -> AssistController {
     let model = GoalModel { coef: SVector::zeros(), intercept: goal };
     let map = WeightMap::monotone(vec![1.0, 3.0], vec![0.0, 1.0], 2).unwrap();
-    AssistController::new(bank, model, map, 80.0, 30.0).unwrap().with_mode(mode).unwrap()
+    AssistController::new(bank, model, map, lbc::limits::DEFAULT_LATENCY_MS, lbc::limits::DEFAULT_WINDOW_MS).unwrap().with_mode(mode).unwrap()
 }
 
 fn myoelectric() -> EmgProportional {

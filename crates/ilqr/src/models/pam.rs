@@ -18,6 +18,9 @@
 use crate::smooth::{clamp_safe, clamp_slope, sigmoid, softplus};
 use crate::Error;
 
+/// The actuator's pressure limit (MPa), a safety limit: the most any `p_max` may be.
+pub const PRESSURE_MAX: f64 = 0.8;
+
 /// One pneumatic artificial muscle on a pulley. Lengths in m, angles in rad, pressure in MPa.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PamParams {
@@ -78,7 +81,7 @@ impl Default for PamParams {
             q0: 0.0,
             eps0: 0.05,
             eps_max: 0.5,
-            p_max: 0.8,
+            p_max: PRESSURE_MAX,
             tc_rise: 0.08,
             tc_fall: 0.4,
             kappa: 200.0,
@@ -195,8 +198,8 @@ impl PamParams {
                 return Err(Error::Negative { name, value: v });
             }
         }
-        if self.p_max > 0.8 {
-            return Err(Error::Invalid { name: "p_max", reason: format!("must not exceed the 0.8 MPa safety limit, got {}", self.p_max) });
+        if self.p_max > PRESSURE_MAX {
+            return Err(Error::Invalid { name: "p_max", reason: format!("must not exceed the {PRESSURE_MAX} MPa safety limit, got {}", self.p_max) });
         }
         crate::limits::check_pam_response(self)
     }

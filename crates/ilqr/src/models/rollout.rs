@@ -58,7 +58,7 @@ mod tests {
     }
 
     fn plant() -> ArmPam {
-        let arm = TwoLinkArm::new(TwoLinkArmParams { masses: [2.0, 1.5], lengths: [0.3, 0.35], coms: [0.15, 0.2], inertias: [0.02, 0.03], gravity: 9.81, damping: [0.1, 0.1] }).unwrap();
+        let arm = TwoLinkArm::new(TwoLinkArmParams { masses: [2.0, 1.5], lengths: [0.3, 0.35], coms: [0.15, 0.2], inertias: [0.02, 0.03], gravity: crate::GRAVITY, damping: [0.1, 0.1] }).unwrap();
         ArmPam::new(arm, [PamParams::default(); 2]).unwrap()
     }
 

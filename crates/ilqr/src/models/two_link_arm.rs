@@ -273,7 +273,7 @@ mod tests {
             lengths: [0.3, 0.35],
             coms: [0.15, 0.2],
             inertias: [0.02, 0.015],
-            gravity: 9.81,
+            gravity: crate::GRAVITY,
             damping: [0.1, 0.05],
         })
         .unwrap()
