@@ -17,7 +17,7 @@ use crate::with_bank;
 fn policy_from<const NX: usize, const NU: usize>(obj: &Bound<'_, PyAny>, i: usize) -> PyResult<PolicyTable<NX, NU>> {
     let get = |name: &str| obj.getattr(name).or_else(|_| value_error(format!("policies[{i}] has no attribute {name:?} (expected a Policy or Solution)")));
     let u_obj = get("u")?;
-    let n = crate::convert::array(&u_obj, "u")?.shape().first().copied().unwrap_or(0);
+    let n = crate::convert::leading_len(&u_obj, "u")?;
     let arrays = PolicyArrays {
         x: trajectory::<NX>(&get("x")?, "x", n + 1)?,
         u: trajectory::<NU>(&u_obj, "u", n)?,
@@ -86,9 +86,7 @@ impl PyBlendedPolicy {
         let make = FromItems { items: &sols, temperature: temperature.unwrap_or(lbc::DEFAULT_TEMPERATURE) };
         Ok(Self { inner: AnyBank::build(model, &make)?, items: items.unbind() })
     }
-}
 
-impl PyBlendedPolicy {
     fn with_items(inner: AnyBank, items: &Bound<'_, PyList>) -> PyResult<Self> {
         let n = with_bank!(&inner, b, _m => b.len());
         if items.len() != n {

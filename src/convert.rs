@@ -49,6 +49,22 @@ pub fn values(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<V
     finite(flat(&a), name)
 }
 
+/// An `(N,)` array, all finite.
+pub fn fixed<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
+    let v = values(obj, name, &[N])?;
+    Ok(std::array::from_fn(|i| v[i]))
+}
+
+/// `fixed`, or `default` for `None`.
+pub fn fixed_or<const N: usize>(obj: Option<&Bound<'_, PyAny>>, name: &str, default: [f64; N]) -> PyResult<[f64; N]> {
+    Ok(obj.map(|o| fixed(o, name)).transpose()?.unwrap_or(default))
+}
+
+/// The length of the first axis (0 for a scalar).
+pub fn leading_len(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    Ok(array(obj, name)?.shape().first().copied().unwrap_or(0))
+}
+
 pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
     Ok(SVector::from_row_slice(&values(obj, name, &[N])?))
 }
@@ -65,14 +81,12 @@ pub fn trajectory<const D: usize>(obj: &Bound<'_, PyAny>, name: &str, rows: usiz
 
 /// The rows of a `(T, D)` array of any `T`, all finite.
 pub fn rows<const D: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<SVector<f64, D>>> {
-    let n = array(obj, name)?.shape().first().copied().unwrap_or(0);
-    trajectory::<D>(obj, name, n)
+    trajectory::<D>(obj, name, leading_len(obj, name)?)
 }
 
 /// The matrices of a `(T, R, C)` array of any `T` (C order), all finite.
 pub fn any_matrices<const R: usize, const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<SMatrix<f64, R, C>>> {
-    let n = array(obj, name)?.shape().first().copied().unwrap_or(0);
-    matrices::<R, C>(obj, name, n)
+    matrices::<R, C>(obj, name, leading_len(obj, name)?)
 }
 
 /// A weight: `None` is zero, a scalar `s` is `s I`, a vector is a diagonal, a matrix is itself.
@@ -108,15 +122,9 @@ pub fn vector_out<'py, const N: usize>(py: Python<'py>, v: &SVector<f64, N>) -> 
     PyArray1::from_slice(py, v.as_slice())
 }
 
-/// `(R, C)` C-ordered (nalgebra stores column-major).
+/// `(R, C)` C-ordered (nalgebra stores column-major: the transpose's storage is C order).
 pub fn matrix_out<'py, const R: usize, const C: usize>(py: Python<'py>, m: &SMatrix<f64, R, C>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let mut out = Vec::with_capacity(R * C);
-    for r in 0..R {
-        for c in 0..C {
-            out.push(m[(r, c)]);
-        }
-    }
-    PyArray::from_vec(py, out).reshape([R, C])
+    PyArray1::from_slice(py, m.transpose().as_slice()).reshape([R, C])
 }
 
 /// `(T, N)` from `T` vectors.
@@ -129,11 +137,7 @@ pub fn trajectory_out<'py, const N: usize>(py: Python<'py>, xs: &[SVector<f64, N
 pub fn matrices_out<'py, const R: usize, const C: usize>(py: Python<'py>, ms: &[SMatrix<f64, R, C>]) -> PyResult<Bound<'py, PyArray3<f64>>> {
     let mut out = Vec::with_capacity(ms.len() * R * C);
     for m in ms {
-        for r in 0..R {
-            for c in 0..C {
-                out.push(m[(r, c)]);
-            }
-        }
+        out.extend_from_slice(m.transpose().as_slice());
     }
     PyArray::from_vec(py, out).reshape([ms.len(), R, C])
 }
@@ -154,11 +158,7 @@ pub fn matrices<const R: usize, const C: usize>(obj: &Bound<'_, PyAny>, name: &s
 
 /// A 1-D array of any length, finite.
 pub fn free_vector(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let a = array(obj, name)?;
-    if a.ndim() != 1 {
-        return value_error(format!("{name} must be 1-D, got shape {}", shape_str(a.shape())));
-    }
-    finite(flat(&a), name)
+    finite(raw_free_vector(obj, name)?, name)
 }
 
 /// An `(N,)` vector of any values, NaN and inf included (the controller judges them).

@@ -10,17 +10,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 pub use crate::dispatch::{AnyLinear, AnyModel};
-use crate::convert::{matrix, matrix_out, positive_dt, raw_vector, trajectory, trajectory_out, values, vector, vector_out};
+use crate::convert::{fixed, fixed_or, leading_len, matrix, matrix_out, positive_dt, raw_vector, trajectory, trajectory_out, values, vector, vector_out};
 use crate::errors::{value_error, PyResultExt};
 use crate::fields::{add_properties, arguments};
 use ilqr::params::Fields;
 use numpy::PyUntypedArrayMethods;
 use pyo3::IntoPyObjectExt;
-
-fn pair(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 2]> {
-    let v = values(obj, name, &[2])?;
-    Ok([v[0], v[1]])
-}
 
 fn sizes<M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(_: &M) -> (usize, usize) {
     (NX, NU)
@@ -41,7 +36,7 @@ fn jacobians_impl<'py, M: Dynamics<NX, NU>, const NX: usize, const NU: usize>(py
 
 /// `us` as `N >= 1` controls.
 fn controls<const NU: usize>(us: &Bound<'_, PyAny>) -> PyResult<Vec<SVector<f64, NU>>> {
-    let n = crate::convert::array(us, "us")?.shape().first().copied().unwrap_or(0);
+    let n = leading_len(us, "us")?;
     if n == 0 {
         return value_error(format!("us must have shape (N, {NU}) with N >= 1"));
     }
@@ -191,15 +186,12 @@ macro_rules! two_link_arm_methods {
                 gravity: f64,
                 damping: Option<&Bound<'_, PyAny>>,
             ) -> PyResult<Self> {
-                let damping = match damping {
-                    Some(d) => pair(d, "damping")?,
-                    None => [0.0, 0.0],
-                };
+                let damping = fixed_or(damping, "damping", [0.0, 0.0])?;
                 let p = TwoLinkArmParams {
-                    masses: pair(masses, "masses")?,
-                    lengths: pair(lengths, "lengths")?,
-                    coms: pair(coms, "coms")?,
-                    inertias: pair(inertias, "inertias")?,
+                    masses: fixed(masses, "masses")?,
+                    lengths: fixed(lengths, "lengths")?,
+                    coms: fixed(coms, "coms")?,
+                    inertias: fixed(inertias, "inertias")?,
                     gravity,
                     damping,
                 };
@@ -513,16 +505,6 @@ model_pymethods!(PyLinearModel via linear_inner [sizes dynamics] {
     }
 });
 
-fn six(obj: Option<&Bound<'_, PyAny>>, name: &str, default: [f64; 6]) -> PyResult<[f64; 6]> {
-    match obj {
-        Some(o) => {
-            let v = values(o, name, &[6])?;
-            Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
-        }
-        None => Ok(default),
-    }
-}
-
 /// Two-link arm driven by six Hill-type muscles (Li & Todorov 2004). State (10)
 /// `[q1, q2, qd1, qd2, a1..a6]`, control: excitations `[u1..u6]` in [0, 1]. Muscle order:
 /// shoulder flexor, shoulder extensor, elbow flexor, elbow extensor, bi-articular flexor,
@@ -561,10 +543,10 @@ model_pymethods!(PyMuscleArm via inner [sizes dynamics limits muscles] {
             None => d.moment_arms,
         };
         let muscles = MuscleParams {
-            f_max: six(f_max, "f_max", d.f_max)?,
-            optimal_lengths: six(optimal_lengths, "optimal_lengths", d.optimal_lengths)?,
+            f_max: fixed_or(f_max, "f_max", d.f_max)?,
+            optimal_lengths: fixed_or(optimal_lengths, "optimal_lengths", d.optimal_lengths)?,
             moment_arms,
-            optimal_angles: optimal_angles.map(|o| pair(o, "optimal_angles")).transpose()?.unwrap_or(d.optimal_angles),
+            optimal_angles: fixed_or(optimal_angles, "optimal_angles", d.optimal_angles)?,
             passive_stretch: passive_stretch.unwrap_or(d.passive_stretch),
             max_shortening_velocity: max_shortening_velocity.unwrap_or(d.max_shortening_velocity),
             activation: ActivationDynamics {
@@ -573,7 +555,7 @@ model_pymethods!(PyMuscleArm via inner [sizes dynamics limits muscles] {
                 steepness: activation_steepness.unwrap_or(d.activation.steepness),
             },
         };
-        let gain = torque_gain.map(|g| pair(g, "torque_gain")).transpose()?.unwrap_or([1.0, 1.0]);
+        let gain = fixed_or(torque_gain, "torque_gain", [1.0, 1.0])?;
         Ok(Self { inner: MuscleArm::new(extract_arm(arm)?, muscles, gain).py()? })
     }
 
