@@ -1,6 +1,6 @@
 //! `AssistController`: the online loop of the Rust core, one `tick` per control period.
 
-use lbc::{AssistController, AssistMode, BlendedPolicy, EmgProportional, ExoCompensation, GoalModel, Measurement, PamJoints, WeightMap};
+use lbc::{AssistController, BlendedPolicy, GoalModel, Measurement, ModeName, PamJoints, WeightMap};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
@@ -50,41 +50,14 @@ struct Settings<'a> {
     weights: &'a WeightMap,
     latency_ms: f64,
     window_ms: f64,
-    mode: &'a str,
+    mode: ModeName,
     exoskeleton: Option<ilqr::TwoLinkArm>,
     emg_gain: f64,
 }
 
-/// The names `mode` takes.
-const MODES: [&str; 4] = ["lbc-clock", "lbc-phase", "transparent", "emg-proportional"];
-
-impl Settings<'_> {
-    fn mode<M: PamJoints>(&self, model: &M) -> PyResult<AssistMode> {
-        match self.mode {
-            "lbc-clock" => Ok(AssistMode::LbcClock),
-            "lbc-phase" => Ok(AssistMode::LbcPhase),
-            "emg-proportional" => {
-                let Some(pams) = model.pam_joints() else {
-                    return value_error("blend: mode 'emg-proportional' needs a bank planned on ArmPam (its PAMs' limits)");
-                };
-                Ok(AssistMode::EmgProportional(EmgProportional::new(self.emg_gain, [pams[0].p_max, pams[1].p_max]).py()?))
-            }
-            _ => {
-                let Some(links) = self.exoskeleton else {
-                    return value_error("exoskeleton: mode 'transparent' needs the robot's links alone as a TwoLinkArm");
-                };
-                let Some(pams) = model.pam_joints() else {
-                    return value_error("blend: mode 'transparent' needs a bank planned on ArmPam (it inverts the PAM joints)");
-                };
-                Ok(AssistMode::Transparent(ExoCompensation::new(links, pams).py()?))
-            }
-        }
-    }
-}
-
 impl MakeController for Settings<'_> {
     fn make<M: ilqr::Dynamics<NX, NU> + ilqr::models::MeasuredState + PamJoints, const NX: usize, const NU: usize>(&self, bank: &BlendedPolicy<NX, NU>, model: &M) -> PyResult<AssistController<NX, NU>> {
-        let mode = self.mode(model)?;
+        let mode = self.mode.mode(model, self.exoskeleton, self.emg_gain).py()?;
         AssistController::for_model(bank.clone(), model, self.goal, self.weights.clone(), self.latency_ms, self.window_ms).and_then(|c| c.with_mode(mode)).py()
     }
 }
@@ -111,19 +84,15 @@ macro_rules! controller_methods {
             ) -> PyResult<Self> {
                 let (coef, intercept): (Bound<'_, PyAny>, f64) = goal_model.extract().or_else(|_| value_error("goal_model must be a (coef, intercept) pair"))?;
                 let coef = nalgebra::SVector::<f64, 12>::from_row_slice(&values(&coef, "goal_model coef", &[12])?);
-                if !MODES.contains(&mode) {
-                    return value_error(format!("mode must be one of {}, got {mode:?}", MODES.join(", ")));
-                }
+                let mode = ModeName::parse(mode).py()?;
                 let exoskeleton = match exoskeleton {
                     None => None,
-                    Some(_) if mode != "transparent" => return value_error(format!("exoskeleton is used only by mode 'transparent', not {mode:?}")),
-                    Some(e) => Some(e.cast::<PyTwoLinkArm>().map_err(|_| pyo3::exceptions::PyValueError::new_err("exoskeleton must be a TwoLinkArm (the robot's links alone)"))?.get().inner),
+                    Some(e) => {
+                        mode.takes("exoskeleton").py()?;
+                        Some(e.cast::<PyTwoLinkArm>().map_err(|_| pyo3::exceptions::PyValueError::new_err("exoskeleton must be a TwoLinkArm (the robot's links alone)"))?.get().inner)
+                    }
                 };
-                let emg_gain = match emg_gain {
-                    Some(_) if mode != "emg-proportional" => return value_error(format!("emg_gain is used only by mode 'emg-proportional', not {mode:?}")),
-                    Some(g) => g,
-                    None => lbc::myoelectric::DEFAULT_GAIN,
-                };
+                let emg_gain = emg_gain.map(|g| mode.takes("emg_gain").map(|()| g)).transpose().py()?.unwrap_or(lbc::myoelectric::DEFAULT_GAIN);
                 let settings = Settings { goal: GoalModel { coef, intercept }, weights: &weights.get().inner, latency_ms, window_ms, mode, exoskeleton, emg_gain };
                 Ok(Self { inner: AnyController::build(&blend.get().inner, &settings)? })
             }

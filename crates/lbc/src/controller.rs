@@ -47,6 +47,7 @@ use crate::blend::{BlendedPolicy, MAX_POLICIES};
 use crate::command::Command;
 use crate::error::{invalid, Error};
 use crate::limits::{check_durations, envelope_violation, joint_jump, Violation};
+use crate::mode_name::ModeName;
 use crate::myoelectric::EmgProportional;
 use crate::onset::{is_onset, DEFAULT_ONSET_THRESHOLD};
 use crate::phase::PhaseEstimator;
@@ -74,11 +75,15 @@ pub enum AssistMode {
 impl AssistMode {
     /// The mode's name: "lbc-clock", "lbc-phase", "transparent", "emg-proportional".
     pub fn as_str(&self) -> &'static str {
+        self.name().as_str()
+    }
+
+    pub fn name(&self) -> ModeName {
         match self {
-            AssistMode::LbcClock => "lbc-clock",
-            AssistMode::LbcPhase => "lbc-phase",
-            AssistMode::Transparent(_) => "transparent",
-            AssistMode::EmgProportional(_) => "emg-proportional",
+            AssistMode::LbcClock => ModeName::LbcClock,
+            AssistMode::LbcPhase => ModeName::LbcPhase,
+            AssistMode::Transparent(_) => ModeName::Transparent,
+            AssistMode::EmgProportional(_) => ModeName::EmgProportional,
         }
     }
 

@@ -4,6 +4,9 @@
 pub enum Error {
     #[error("{name}: {reason}")]
     Invalid { name: &'static str, reason: String },
+    /// A mode's name, or a setting given to a mode that does not take it (see `ModeName`).
+    #[error("{0}")]
+    Mode(String),
     #[error("{name} must be finite")]
     NonFinite { name: &'static str },
     /// A bank built from items that carry no model, and no model given.

@@ -9,6 +9,7 @@ pub mod controller;
 pub mod envelope;
 pub mod error;
 pub mod limits;
+pub mod mode_name;
 pub mod myoelectric;
 pub mod onset;
 pub mod phase;
@@ -22,6 +23,7 @@ pub use blend::{bank_model, blend_weights, check_bank_weights, BlendedPolicy, DE
 pub use command::Command;
 pub use controller::{AssistController, AssistMode, Fault, GoalModel, LateEmg, Measurement, Phase, N_EMG, N_FEATURES};
 pub use error::Error;
+pub use mode_name::ModeName;
 pub use myoelectric::EmgProportional;
 pub use phase::PhaseEstimator;
 pub use policy::{PolicyArrays, PolicyTable};
