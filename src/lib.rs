@@ -55,6 +55,7 @@ mod _core {
         m.add("DEFAULT_MODE", lbc::limits::DEFAULT_MODE)?;
         m.add("GRAVITY", ilqr::GRAVITY)?;
         m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;
+        m.add("PRESSURE_TOLERANCE", lbc::limits::PRESSURE_TOLERANCE)?;
         Ok(())
     }
 }

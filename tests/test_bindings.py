@@ -54,7 +54,7 @@ def test_signature_defaults_are_the_exported_constants(obj, param, constant):
 
 def test_exported_constants():
     assert (_core.DEFAULT_LATENCY_MS, _core.DEFAULT_WINDOW_MS, _core.DEFAULT_MODE) == (80.0, 30.0, "lbc-clock")
-    assert (_core.GRAVITY, _core.PRESSURE_MAX, _core.DEFAULT_TOL) == (9.81, 0.8, 1e-8)
+    assert (_core.GRAVITY, _core.PRESSURE_MAX, _core.PRESSURE_TOLERANCE, _core.DEFAULT_TOL) == (9.81, 0.8, 0.1, 1e-8)
     assert _core.PamParams().p_max == _core.PRESSURE_MAX
     with pytest.raises(ValueError, match="0.8 MPa safety limit"):
         _core.PamParams(p_max=_core.PRESSURE_MAX * 1.01)

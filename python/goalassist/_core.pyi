@@ -28,8 +28,10 @@ DEFAULT_LATENCY_MS: float
 DEFAULT_WINDOW_MS: float
 DEFAULT_MODE: str
 GRAVITY: float
-# The actuator's pressure range is 0-PRESSURE_MAX (MPa).
+# The actuator's pressure range is 0-PRESSURE_MAX (MPa); the controller faults on a measured
+# pressure more than PRESSURE_TOLERANCE outside it.
 PRESSURE_MAX: float
+PRESSURE_TOLERANCE: float
 
 __all__ = [
     "DEFAULT_LATENCY_MS",
@@ -43,6 +45,7 @@ __all__ = [
     "GRAVITY",
     "ONSET_THRESHOLD",
     "PRESSURE_MAX",
+    "PRESSURE_TOLERANCE",
     "MAX_HORIZON",
     "MAX_ITER",
     "MAX_LATENCY_MS",
