@@ -49,13 +49,11 @@ mod _core {
         m.add("DEFAULT_LIMIT_WEIGHT", weights.limit_weight)?;
         m.add("DEFAULT_LIMIT_WIDTH", weights.limit_width)?;
         m.add("DEFAULT_TEMPERATURE", lbc::DEFAULT_TEMPERATURE)?;
-        m.add("DEFAULT_LATENCY_MS", 80.0)?; // TEMP r26: replaced by the binding branch
-        m.add("DEFAULT_WINDOW_MS", 30.0)?;
-        m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;
         m.add("ONSET_THRESHOLD", lbc::onset::DEFAULT_ONSET_THRESHOLD)?;
         m.add("DEFAULT_LATENCY_MS", lbc::limits::DEFAULT_LATENCY_MS)?;
         m.add("DEFAULT_WINDOW_MS", lbc::limits::DEFAULT_WINDOW_MS)?;
         m.add("DEFAULT_MODE", lbc::limits::DEFAULT_MODE)?;
+        m.add("ASSIST_MODES", pyo3::types::PyTuple::new(m.py(), lbc::ModeName::ALL.map(|mode| mode.as_str()))?)?;
         m.add("GRAVITY", ilqr::GRAVITY)?;
         m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;
         m.add("PRESSURE_TOLERANCE", lbc::limits::PRESSURE_TOLERANCE)?;

@@ -160,6 +160,16 @@ def test_the_pressure_limit_is_the_cores():
     assert ga.PRESSURE_MAX == _core.PRESSURE_MAX == wearer_limit == 0.8
     assert safe_command([5.0, -1.0]).tolist() == [_core.PRESSURE_MAX, 0.0]
     assert _files_with(r"^\s*\w*(P_MAX|PRESSURE_MAX)\w*\s*=\s*\d") == []
+    assert _files_with(r"clip\([^\n]*\b0\.8\)") == []
+
+
+def test_the_assist_modes_are_the_controllers():
+    from goalassist import assist
+    from goalassist.study import config
+
+    assert assist.ASSIST_MODES is config.ASSIST_MODES is _core.ASSIST_MODES
+    assert _core.ASSIST_MODES[0] == _core.DEFAULT_MODE == inspect.signature(assist.assist_controller).parameters["mode"].default
+    assert _files_with(r"^ASSIST_MODES\s*=") == []
 
 
 def test_wearer_parameters_have_one_range_check():

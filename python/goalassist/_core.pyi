@@ -27,6 +27,8 @@ ONSET_THRESHOLD: float
 DEFAULT_LATENCY_MS: float
 DEFAULT_WINDOW_MS: float
 DEFAULT_MODE: str
+# The controller's assist modes, by name (`AssistController`'s ``mode``).
+ASSIST_MODES: tuple[str, ...]
 GRAVITY: float
 # The actuator's pressure range is 0-PRESSURE_MAX (MPa); the controller faults on a measured
 # pressure more than PRESSURE_TOLERANCE outside it.
@@ -34,6 +36,7 @@ PRESSURE_MAX: float
 PRESSURE_TOLERANCE: float
 
 __all__ = [
+    "ASSIST_MODES",
     "DEFAULT_LATENCY_MS",
     "DEFAULT_LIMIT_WEIGHT",
     "DEFAULT_LIMIT_WIDTH",

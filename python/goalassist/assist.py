@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._core import DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS, AssistController, WeightMap
+from ._core import ASSIST_MODES, DEFAULT_LATENCY_MS, DEFAULT_MODE, DEFAULT_WINDOW_MS, AssistController, WeightMap
 from .blend import bank_goals, calibrate_weights
 
-#: The controller's assist modes (`AssistController`'s ``mode``): the paper's blend by the
-#: clock since the onset, the same blend at the movement phase estimated online, gravity and
-#: inertia compensation of the robot's own links, and proportional myoelectric control (each
-#: PAM follows its agonists' EMG).
-ASSIST_MODES = ("lbc-clock", "lbc-phase", "transparent", "emg-proportional")
+#: The controller's assist modes, `ASSIST_MODES` (the core's; `AssistController`'s ``mode``):
+#: the paper's blend by the clock since the onset (`DEFAULT_MODE`), the same blend at the
+#: movement phase estimated online, gravity and inertia compensation of the robot's own
+#: links, and proportional myoelectric control (each PAM follows its agonists' EMG).
 #: The goal estimator's variants (module docstring).
 ESTIMATORS = ("paper", "train123", "monotone", "cautious")
 
@@ -106,7 +105,7 @@ def _leaning(fit: dict, calibrated: WeightMap, sigmoid: bool) -> WeightMap:
     return WeightMap.monotone(np.asarray(calibrated.goals, float) + h, np.asarray(calibrated.positions, float), calibrated.n_policies)
 
 
-def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrated: WeightMap | None = None, mode: str = "lbc-clock",
+def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrated: WeightMap | None = None, mode: str = DEFAULT_MODE,
                       latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, emg_gain: float | None = None) -> AssistController:
     """The online controller of `bank` for a wearer whose goal is ``goal_model = (coef, intercept)``
     (a `GoalEstimator`'s ``to_linear()``, or ``(zeros, goal)`` for a goal given in advance).
@@ -121,17 +120,13 @@ def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrat
     calibrated : WeightMap, optional
         The bank's calibrated weight map; calibrated here over the bank's goals when None.
     mode : str
-        One of `ASSIST_MODES`; ``"transparent"`` carries the exoskeleton links of the bank's
-        subject.
+        One of `ASSIST_MODES` (the controller refuses others, and settings a mode does not
+        take); ``"transparent"`` carries the exoskeleton links of the bank's subject.
     latency_ms, window_ms : float
         The onset features' latency and window.
     emg_gain : float, optional
         ``"emg-proportional"`` only: full pressure at this fraction of the MVC.
     """
-    if mode not in ASSIST_MODES:
-        raise ValueError(f"mode must be one of {ASSIST_MODES}, got {mode!r}")
-    if emg_gain is not None and mode != "emg-proportional":
-        raise ValueError(f"emg_gain is used only by mode emg-proportional, not {mode}")
     subject = bank.policies[0].subject
     if calibrated is None:
         goals = bank_goals(bank)
@@ -140,3 +135,6 @@ def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrat
     exo = subject.exoskeleton_arm() if mode == "transparent" else None
     gain = {} if emg_gain is None else {"emg_gain": emg_gain}
     return AssistController(bank, goal_model=goal_model, weights=weights, latency_ms=latency_ms, window_ms=window_ms, mode=mode, exoskeleton=exo, **gain)
+
+
+__all__ = ["ASSIST_MODES", "ESTIMATORS", "assist_controller", "estimator_variant", "variant_maps", "weight_map"]

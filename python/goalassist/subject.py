@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _validation as v
-from ._core import MuscleArm, TwoLinkArm
+from ._core import GRAVITY, MuscleArm, TwoLinkArm
 
 
 class Segment(NamedTuple):
@@ -140,7 +140,7 @@ class Subject:
     exoskeleton: ExoskeletonLinks | None = field(default_factory=ExoskeletonLinks)
     damping: tuple[float, float] = (0.1, 0.1)
     shoulder_height: float | None = None
-    gravity: float = 9.81
+    gravity: float = GRAVITY
 
     def __post_init__(self):
         v.in_range(self.body_mass, "body_mass", *BODY_MASS_RANGE, unit="kg")

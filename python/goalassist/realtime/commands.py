@@ -13,7 +13,7 @@ import threading
 import numpy as np
 
 from .. import streams as S
-from .._core import DEFAULT_LATENCY_MS, DEFAULT_WINDOW_MS
+from .._core import DEFAULT_LATENCY_MS, DEFAULT_MODE, DEFAULT_WINDOW_MS
 
 
 def _realtime_options(p: argparse.ArgumentParser) -> None:
@@ -300,7 +300,7 @@ def add_commands(sub) -> None:
     run.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (default: run until stopped)")
     run.add_argument("--throws", type=int, default=0, help="stop after this many assisted throws (default: no limit)")
     run.add_argument("--latency-ms", type=float, default=None, help="feature latency (default: the estimator's)")
-    run.add_argument("--assist", choices=ASSIST_MODES, default="lbc-clock",
+    run.add_argument("--assist", choices=ASSIST_MODES, default=DEFAULT_MODE,
                      help="assist mode: the paper's blend by the clock since the onset (default), the blend at the estimated movement phase, "
                      "transparent (the robot carries its own links: gravity and inertia compensation), or emg-proportional (each PAM's "
                      "pressure follows its agonists' EMG envelope, as a fraction of MVC)")

@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import streams as S
+from .._core import PRESSURE_MAX
 
 FAULTS = ("nan", "inf", "huge", "stall", "backwards", "silence", "jump")
 
@@ -330,7 +331,7 @@ class _Rest:
         self._ns = SimpleNamespace
 
     def _lag(self, command) -> None:
-        u = np.clip(np.where(np.isfinite(command), command, 0.0), 0.0, 0.8)
+        u = np.clip(np.where(np.isfinite(command), command, 0.0), 0.0, PRESSURE_MAX)
         for j in range(2):
             a = self._decay[bool(u[j] > self.pressure[j])]
             self.pressure[j] = u[j] + (self.pressure[j] - u[j]) * a

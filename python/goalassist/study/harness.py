@@ -41,6 +41,7 @@ import dataclasses
 
 import numpy as np
 
+from .._core import PRESSURE_MAX
 from ..planning import plan_throw
 from ..wearer import SimulatedSubject
 from .config import StudyConfig
@@ -84,7 +85,7 @@ class PolicyClock:
         u = np.zeros(2)
         if 0 <= k < self.u.shape[0]:
             x = np.concatenate([q, qd, pressure, self.previous])
-            u = np.clip(self.u[k] + self.sign * self.K[k] @ (x - self.x[k]), 0.0, 0.8)
+            u = np.clip(self.u[k] + self.sign * self.K[k] @ (x - self.x[k]), 0.0, PRESSURE_MAX)
         self.previous = u
         return u
 

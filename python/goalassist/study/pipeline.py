@@ -52,7 +52,7 @@ from ..wearer import CHANNELS
 from ..wearer.throw_run import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
-from .config import BANKS, ESTIMATORS, StudyConfig, mode_condition
+from .config import BANKS, ESTIMATORS, REFERENCE_MODE, StudyConfig, mode_condition
 from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
 from .config import distance_key as _key
@@ -288,7 +288,7 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
     return out
 
 
-def _online_controller(s: Setup, bank: str, fit: dict, mode: str = "lbc-clock"):
+def _online_controller(s: Setup, bank: str, fit: dict, mode: str = REFERENCE_MODE):
     """The method's online controller for `bank` with estimator `fit` in assist `mode`;
     `ZeroPressure` when a blending mode has no calibrated bank or no trained estimator (the
     method cannot assist then). ``"transparent"`` and ``"emg-proportional"`` need neither:

@@ -132,7 +132,6 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
     st = result.stats()
     subjects = result.subjects
     distances = cfg.distances
-    dkeys = [f"{d:g}" for d in distances]
     n = cfg.throws
     per_subject = len(subjects) <= PER_SUBJECT_LIMIT
     L: list[str] = []

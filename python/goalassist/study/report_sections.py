@@ -298,7 +298,7 @@ def conclusions(result: StudyResult) -> list[str]:
     loss = {k: known[k] - est[k] for k in dkeys}
     worst = max(loss, key=loss.get)
     out.append(
-        f"With the goal given (diagnostic) bank A scored " + ", ".join(f"{_pct(known[k])} at {k} m" for k in dkeys)
+        "With the goal given (diagnostic) bank A scored " + ", ".join(f"{_pct(known[k])} at {k} m" for k in dkeys)
         + (f"; estimating the goal cost most at {worst} m ({_pct(known[worst])} → {_pct(est[worst])})." if loss[worst] > 0 else "; estimating the goal cost no shoot rate.")
     )
     ests = st["estimation"]
