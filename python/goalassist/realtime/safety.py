@@ -31,11 +31,11 @@ class Limits:
     Attributes
     ----------
     emg : float
-        Largest |raw EMG| (V); surface EMG is a few mV, amplifier ranges are +-5 to 100 mV.
+        Largest absolute raw EMG (V); surface EMG is a few mV, amplifier ranges are +-5 to 100 mV.
     q : float
-        Largest |joint angle| (rad).
+        Largest absolute joint angle (rad).
     qd : float
-        Largest |joint velocity| (rad/s); fast throws reach about 15 rad/s.
+        Largest absolute joint velocity (rad/s); fast throws reach about 15 rad/s.
     pressure : (float, float)
         Measured PAM pressure range (MPa gauge); the sensors read slightly below 0 at rest.
     """
