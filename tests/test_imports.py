@@ -39,3 +39,12 @@ def test_unknown_names_and_submodules():
     from goalassist.study import run_study
 
     assert ga.study.run_study is run_study  # applications load as submodules, by their own names
+
+
+def test_the_command_line_parser_loads_no_heavy_code():
+    # every command's options are registered (``--version``, ``--help`` and argparse errors
+    # answer at once), yet no pipeline, filter, estimator, plotting or LSL code is loaded
+    loaded = _loaded_after("from goalassist.cli import build_parser\nbuild_parser()")
+    heavy = ("matplotlib", "scipy", "sklearn", "pylsl", "h5py", "goalassist.study.pipeline", "goalassist.realtime.loop", "goalassist.wearer.subject", "goalassist.emg")
+    assert not {m for m in loaded for h in heavy if m == h or m.startswith(h + ".")}
+    assert {"goalassist.study.commands", "goalassist.realtime.commands", "goalassist.wearer.commands", "goalassist.commands"} <= loaded

@@ -17,17 +17,31 @@ Modules
     harness          the falsification checks of the simulation (``goalassist check-harness``)
 """
 
-from .config import ALL_CONDITIONS, BANKS, CONDITION_LABELS, CONDITIONS, ESTIMATORS, KNOWN_GOAL, StudyConfig
-from .pipeline import blend_labels, middle_distance, run_studies, run_study
-from .protocol import subject_seeds
-from .results import TRAJECTORY_COLUMNS, BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
+#: Where each name lives. They load on first use (PEP 562), so that the commands' parser and
+#: ``import goalassist.study.config`` do not load the study's pipeline (and scikit-learn).
+_HOMES = {
+    "config": ("ALL_CONDITIONS", "BANKS", "CONDITION_LABELS", "CONDITIONS", "ESTIMATORS", "KNOWN_GOAL", "StudyConfig"),
+    "pipeline": ("blend_labels", "middle_distance", "run_studies", "run_study"),
+    "protocol": ("subject_seeds",),
+    "report": ("write_report",),
+    "results": ("TRAJECTORY_COLUMNS", "BankResult", "ConditionTrials", "Estimation", "ReleaseError", "StudyResult", "SubjectResult", "VariantFit"),
+}
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
 
 
-def write_report(*args, **kwargs):
-    """See `goalassist.study.report.write_report`."""
-    from .report import write_report as _write
+def __getattr__(name: str):
+    import importlib
 
-    return _write(*args, **kwargs)
+    module = _HOME_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
 
 
 __all__ = [

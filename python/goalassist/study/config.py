@@ -14,9 +14,8 @@ import numpy as np
 from .. import _validation as v
 from .._core import DEFAULT_WINDOW_MS
 from ..assist import ASSIST_MODES, ESTIMATORS  # the controller's modes and the estimator variants (`goalassist.assist`)
-from ..features import LATENCIES_MS  # noqa: F401  (the paper's 60-100 ms, for reference)
 from ..wearer.robot import ROBOT_PARAMETERS, RobotSpec, check_robot_override
-from ..wearer.subject import REPLAN_RULES
+from ..wearer.parameters import RELEASE_RULES, REPLAN_RULES
 from ..wearer.parameters import check as check_wearer
 from .wearer_params import WEARER_PARAMETERS
 
@@ -26,7 +25,6 @@ from .wearer_params import WEARER_PARAMETERS
 #: "geometry" (ball, ring and rims as bodies, closest-approach miss) or "centre" (centre
 #: crossing within hoop - ball radius, saturating miss); ``entry`` "max-margin" (the entry
 #: angle per distance whose release velocity has the widest margin to rim contact) or "fixed50" (50 deg).
-RELEASE_RULES = ("sensed", "clock")
 SCORING_RULES = ("geometry", "centre")
 ENTRY_RULES = ("max-margin", "fixed50")
 #: How the distances of a block are ordered (`StudyConfig.order`).

@@ -21,6 +21,15 @@ import numpy as np
 from .. import _validation as v
 
 
+#: How re-plans end: ``"converged"`` (to the wearer's plan tolerance, or an honest non-converged status) or
+#: ``"capped"`` (at a fixed iteration count, the old rule).
+REPLAN_RULES = ("converged", "capped")
+#: Release rules (`SimulatedSubject(release=...)`): ``"sensed"``, the wearer lets go when its
+#: estimate reaches the planned release point (`goalassist.wearer.subject`); ``"clock"``, the ball leaves
+#: exactly ``horizon`` ticks after the movement start, whatever the arm did.
+RELEASE_RULES = ("sensed", "clock")
+
+
 class ParameterSpec(NamedTuple):
     """One wearer parameter: valid range ``[low, high]``, the draw of a new subject, unit, source."""
 

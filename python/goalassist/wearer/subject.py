@@ -81,7 +81,7 @@ from ..throw import ThrowTask
 from ..trials import Trial, TrialSet
 from . import electrodes
 from .learning import AimCorrector, TwoRateLearner, prediction_error_step
-from .parameters import PARAMETERS, WearerParams
+from .parameters import RELEASE_RULES, REPLAN_RULES, PARAMETERS, WearerParams
 from .robot import RobotSpec
 from .throw_run import _NA, _NQ, ThrowRun
 
@@ -104,15 +104,8 @@ PLAN_MAX_ITER = 500
 #: stopped after 60 iterations whether or not they had converged. The cap, not physiology,
 #: then made much of the miss spread (issue 21).
 REPLAN_MAX_ITER = 60
-#: How re-plans end: ``"converged"`` (to `PLAN_TOL`, or an honest non-converged status) or
-#: ``"capped"`` (at `REPLAN_MAX_ITER`, the old rule).
-REPLAN_RULES = ("converged", "capped")
 #: Least excitation of every muscle in the first guess of a plan.
 PLAN_START_EXCITATION = 0.2
-#: Release rules (`SimulatedSubject(release=...)`): ``"sensed"``, the wearer lets go when its
-#: estimate reaches the planned release point (module docstring); ``"clock"``, the ball leaves
-#: exactly ``horizon`` ticks after the movement start, whatever the arm did.
-RELEASE_RULES = ("sensed", "clock")
 #: The latest release after the plan's release time (ms): a guard that ends every trial whose
 #: hand never reaches the planned release point, not a model of behaviour.
 LATEST_RELEASE_MS = 200.0
