@@ -36,6 +36,7 @@ except _PackageNotFoundError:  # run from a source tree that was never installed
     __version__ = "0+unknown"
 
 from ._core import PRESSURE_MAX, ArmPam, AssistController, BlendedPolicy, LinearModel, MuscleArm, MuscleArmPam, PamParams, PolicyFileError, TwoLinkArm, WeightMap
+from ._lazy import lazy_names
 from ._validation import OutOfRangeWarning
 
 #: Where each public name lives. They load on first use (PEP 562), so that ``import goalassist``
@@ -57,27 +58,6 @@ _HOMES = {
     "trial_plots": ("plot_trial",),
     "trials": ("Trial", "TrialFileError", "TrialSet", "load_trials", "read_c3d", "save_trials"),
 }
-_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
-
-
-def __getattr__(name: str):
-    import importlib
-    import importlib.util
-
-    module = _HOME_OF.get(name)
-    if module is None:
-        if name.startswith("_") or importlib.util.find_spec(f"{__name__}.{name}") is None:
-            raise AttributeError(f"module 'goalassist' has no attribute {name!r}")
-        return importlib.import_module(f".{name}", __name__)  # a submodule, e.g. goalassist.study
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
-
-
 __all__ = [
     "ArmPam",
     "PRESSURE_MAX",
@@ -141,3 +121,5 @@ __all__ = [
     "solve_many",
     "trial_features",
 ]
+
+__getattr__, __dir__ = lazy_names(__name__, _HOMES, __all__, submodules=True)

@@ -17,6 +17,8 @@ Modules
     harness          the falsification checks of the simulation (``goalassist check-harness``)
 """
 
+from .._lazy import lazy_names
+
 #: Where each name lives. They load on first use (PEP 562), so that the commands' parser and
 #: ``import goalassist.study.config`` do not load the study's pipeline (and scikit-learn).
 _HOMES = {
@@ -26,23 +28,6 @@ _HOMES = {
     "report": ("write_report",),
     "results": ("TRAJECTORY_COLUMNS", "BankResult", "ConditionTrials", "Estimation", "ReleaseError", "StudyResult", "SubjectResult", "VariantFit"),
 }
-_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
-
-
-def __getattr__(name: str):
-    import importlib
-
-    module = _HOME_OF.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
-
 
 __all__ = [
     "ALL_CONDITIONS",
@@ -67,3 +52,5 @@ __all__ = [
     "subject_seeds",
     "write_report",
 ]
+
+__getattr__, __dir__ = lazy_names(__name__, _HOMES, __all__)
