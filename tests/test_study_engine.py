@@ -54,3 +54,52 @@ def test_an_unreachable_scheduler_is_named():
     with pytest.raises(EngineError, match="tcp://127.0.0.1:1"):
         with Engine(scheduler="tcp://127.0.0.1:1", timeout="2s"):
             pass
+
+
+def _wait_for(marker: str) -> bool:
+    """Wait (up to a minute) for `marker` to appear: whether the follow-up ran meanwhile."""
+    import time
+
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline:
+        if os.path.exists(marker):
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _touch(marker: str) -> str:
+    open(marker, "w").close()
+    return "touched"
+
+
+def _follow_with_touch(marker):
+    def follow(key, result):
+        return {"touch": (_touch, (marker,))} if key == "quick" else {}
+
+    return follow
+
+
+@pytest.mark.parametrize("where", ["local", "cluster"])
+def test_follow_up_tasks_start_before_the_first_tasks_end(where, tmp_path, request):
+    # "slow" waits for the file that only the follow-up of "quick" writes: with a barrier
+    # between the first tasks and their follow-ups it would wait in vain.
+    marker = str(tmp_path / "follow-up-ran")
+    tasks = {"slow": (_wait_for, (marker,)), "quick": (_touch, (str(tmp_path / "quick"),))}
+    scheduler = request.getfixturevalue("cluster").scheduler_address if where == "cluster" else None
+    with Engine(jobs=2, scheduler=scheduler) as eng:
+        done = eng.run(tasks, _follow_with_touch(marker))
+    assert done == {"slow": True, "quick": "touched", "touch": "touched"}
+
+
+def test_one_job_runs_the_follow_ups_in_process(tmp_path):
+    calls = []
+
+    def follow(key, result):
+        calls.append(key)
+        return {("next", key): (_touch, (str(tmp_path / f"{key}-next"),))} if key in (1, 2) else {}
+
+    with Engine(jobs=1) as eng:
+        done = eng.run({1: (_touch, (str(tmp_path / "a"),)), 2: (_touch, (str(tmp_path / "b"),))}, follow)
+    assert set(done) == {1, 2, ("next", 1), ("next", 2)} and calls == [1, 2, ("next", 1), ("next", 2)]
+    assert eng.map([(_touch, (str(tmp_path / "c"),))] * 3) == ["touched"] * 3

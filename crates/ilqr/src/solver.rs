@@ -56,7 +56,11 @@ pub struct Settings {
     pub mu_max: f64,
     /// Growth factor of the quadratic mu schedule (Tassa 2012's Delta_0).
     pub mu_factor: f64,
-    /// Step lengths 1, 1/2, ..., 2^-(n-1) are tried.
+    /// A line search halves its step down to `2^-(n-1)`. It starts from 1, or, after an
+    /// accepted step `s` along a rollout, from `min(1, 2 s)`: the wearer's muscle plans
+    /// accept steps of `2^-6` to `2^-10`, and a search from 1 paid 7-11 rollouts per
+    /// iteration for them (on 102 of the study's plans: 22 % less solve time, final costs
+    /// unchanged at the median, `benches/wearer_plans.py`).
     pub line_search_steps: usize,
     /// Accept a step when actual / expected reduction exceeds this.
     pub armijo: f64,
@@ -160,9 +164,9 @@ pub struct Ilqr<M, C, const NX: usize, const NU: usize> {
     trial: Expansions<NX, NU>,
     expanded: bool,
     /// The next full-step trial expands along its trajectory: the latest line search took
-    /// its full step (or none has run yet). After a shortened step the next full step is
-    /// usually rejected too (the wearer's muscle plans halve 5-8 times per iteration), and
-    /// an expansion the solver then throws away costs as much as a plain rollout; whichever
+    /// its full step (or none has run yet). After a shortened step a full step is usually
+    /// rejected too, and an expansion the solver then throws away costs as much as a plain
+    /// rollout; whichever
     /// trial expands, the expansions are the same functions of the same trajectory, so the
     /// iterates do not change by a bit.
     expand_trial: bool,
@@ -506,6 +510,8 @@ where
         let s = self.settings;
         let mut reg = Regularization { mu: s.mu_init, delta: 1.0 };
         let mut relinearize = true;
+        let shortest = 0.5f64.powi(s.line_search_steps as i32 - 1);
+        let mut first_step = 1.0;
         for _ in 0..s.max_iter {
             if relinearize {
                 self.linearize();
@@ -531,8 +537,8 @@ where
                 return Status::Converged;
             }
             let mut accepted = None;
-            let mut step = 1.0;
-            for _ in 0..s.line_search_steps {
+            let mut step = first_step;
+            while step >= shortest {
                 let (new_det, expected) = self.try_step(step, &dv);
                 let new_cost = new_det + self.noise_penalty(&self.u_new);
                 let actual = cost - new_cost;
@@ -564,6 +570,9 @@ where
                     self.sol.trace.push(TraceEntry { cost: new_cost, mu: reg.mu, step_length: step, expected_reduction: expected });
                     relinearize = true;
                     reg.decrease(&s);
+                    // The next search starts at twice this step: the model of the next
+                    // nominal is trusted about as far as this one's was.
+                    first_step = if feasible { (2.0 * step).min(1.0) } else { 1.0 };
                     if step == 1.0 && !feasible {
                         // A full step lands on a rollout from x0: every gap is closed. The
                         // regularisation starts afresh, in single shooting's own units.
@@ -577,6 +586,7 @@ where
                     }
                 }
                 None => {
+                    first_step = 1.0;
                     self.sol.trace.push(TraceEntry { cost, mu: reg.mu, step_length: 0.0, expected_reduction: dv.decrease(1.0) });
                     // No step helps and the model promises less than rounding can resolve:
                     // stationary to machine precision (reached when tol is below it).

@@ -134,3 +134,24 @@ fn zero_excitation_start_is_a_stationary_start_not_convergence() {
     let again = s.solve(&x0, Some(&u)).unwrap();
     assert_eq!(again.status, Status::Converged, "{} iterations", again.iterations);
 }
+
+#[test]
+fn each_line_search_starts_from_twice_the_last_accepted_step() {
+    // The muscle reach from 1 % excitation accepts shortened steps; a search that always
+    // began at the full step could follow a step of 2^-k with any longer one.
+    let (m, cost, x0) = muscle_reach();
+    let n = 50;
+    let mut s = Ilqr::new(m, cost, n, 0.01, m.control_limits(), Settings { max_iter: 500, ..Settings::default() }).unwrap();
+    let sol = s.solve(&x0, Some(&vec![SVector::repeat(0.01); n])).unwrap();
+    assert_eq!(sol.status, Status::Converged);
+    let steps: Vec<f64> = sol.trace.iter().map(|e| e.step_length).collect();
+    println!("accepted steps (0 = failed search): {steps:?}");
+    assert!(steps.iter().any(|&a| a > 0.0 && a < 0.25), "no shortened step: the test would say nothing");
+    for w in steps.windows(2) {
+        if w[0] > 0.0 && w[1] > 0.0 {
+            assert!(w[1] <= (2.0 * w[0]).min(1.0), "{} after {}", w[1], w[0]);
+        }
+    }
+    // Every step length is still a power of two: the search halves from where it starts.
+    assert!(steps.iter().filter(|&&a| a > 0.0).all(|a| a.log2().fract() == 0.0));
+}

@@ -1,8 +1,8 @@
 """Where the study's tasks run: joblib processes on this machine, or a Dask cluster.
 
-A task is ``(function, args)``; `Engine.map` returns the results in task order whatever the
-order they finish in, so a result never depends on the engine, on the number of workers or
-on scheduling. Every task is deterministic (its randomness comes from the seeds in its
+A task is ``(function, args)``; `Engine.map` returns the results in task order and
+`Engine.run` by task key, whatever the order they finish in, so a result never depends on
+the engine, on the number of workers or on scheduling. Every task is deterministic (its randomness comes from the seeds in its
 arguments), so a task that is run again (e.g. after a worker was lost) gives the same
 result.
 
@@ -25,7 +25,8 @@ class Engine:
     Parameters
     ----------
     jobs : int or None
-        Local worker processes (joblib ``n_jobs``); ignored with a scheduler.
+        Local worker processes (joblib's loky pool); None or -1 = all cores; ignored with
+        a scheduler.
     scheduler : str, dask.distributed.Client or None
         A scheduler address or an existing client; None = local.
     progress : bool
@@ -64,31 +65,61 @@ class Engine:
 
     def map(self, tasks, desc: str = "tasks") -> list:
         """Run `tasks` (a list of ``(function, args)``) and return their results in order."""
+        tasks = list(tasks)
+        done = self.run(dict(enumerate(tasks)), desc=desc)
+        return [done[j] for j in range(len(tasks))]
+
+    def run(self, tasks: dict, follow=None, desc: str = "tasks") -> dict:
+        """Run `tasks` (``{key: (function, args)}``, started in the order given) and return
+        ``{key: result}``. When a task finishes, ``follow(key, result)`` may return more
+        tasks (a dict of the same form), which join the same pool at once: a study's
+        assisted blocks start as soon as their subject's first stage is done, instead of
+        after every subject's (with 3 subjects on 2 workers the last first stage ran alone,
+        one worker idle for a third of it)."""
         from tqdm.auto import tqdm
 
-        tasks = list(tasks)
-        out: list = [None] * len(tasks)
+        out: dict = {}
         with tqdm(total=len(tasks), desc=desc, unit="task", disable=not self.progress) as bar:
+
+            def finished(key, result) -> dict:
+                out[key] = result
+                bar.update()
+                more = follow(key, result) if follow is not None else {}
+                if more:
+                    bar.total += len(more)
+                    bar.refresh()
+                return more
+
             if self._client is not None:
-                self._dask(tasks, out, bar)
+                self._dask(dict(tasks), finished)
+            elif _workers(self.jobs) == 1 or (len(tasks) <= 1 and follow is None):
+                queue = list(tasks.items())
+                while queue:
+                    key, (f, args) = queue.pop(0)
+                    queue += finished(key, f(*args)).items()
             else:
-                self._joblib(tasks, out, bar)
+                self._local(dict(tasks), finished)
         return out
 
-    def _joblib(self, tasks, out, bar) -> None:
-        from joblib import Parallel, delayed
+    def _local(self, tasks: dict, finished) -> None:
+        from concurrent.futures import FIRST_COMPLETED, wait
 
-        if self.jobs == 1 or len(tasks) <= 1:
-            for j, (f, args) in enumerate(tasks):
-                out[j] = f(*args)
-                bar.update()
-            return
-        parallel = Parallel(n_jobs=self.jobs, return_as="generator_unordered")
-        for j, result in parallel(delayed(_tagged)(j, f, args) for j, (f, args) in enumerate(tasks)):
-            out[j] = result
-            bar.update()
+        from joblib.externals.loky import get_reusable_executor
 
-    def _dask(self, tasks, out, bar) -> None:
+        executor = get_reusable_executor(max_workers=_workers(self.jobs))
+        pending = {executor.submit(f, *args): key for key, (f, args) in tasks.items()}
+        try:
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    key = pending.pop(fut)
+                    for k, (f, args) in finished(key, fut.result()).items():
+                        pending[executor.submit(f, *args)] = k
+        finally:
+            for fut in pending:
+                fut.cancel()
+
+    def _dask(self, tasks: dict, finished) -> None:
         from dask.distributed import as_completed
 
         try:
@@ -96,12 +127,18 @@ class Engine:
         except ImportError:  # pragma: no cover
             KilledWorker = RuntimeError  # noqa: N806
         client = self._client
-        futures = {client.submit(f, *args, pure=False, retries=self.retries, key=f"goalassist-{f.__name__}-{j}-{id(tasks)}"): j for j, (f, args) in enumerate(tasks)}
+        futures: dict = {}
+
+        def submit(key, f, args):
+            fut = client.submit(f, *args, pure=False, retries=self.retries, key=f"goalassist-{f.__name__}-{len(futures)}-{id(futures)}")
+            futures[fut] = key
+            return fut
+
+        running = as_completed([submit(k, f, a) for k, (f, a) in tasks.items()])
         try:
-            for fut in as_completed(futures):
-                j = futures[fut]
-                out[j] = fut.result()
-                bar.update()
+            for fut in running:
+                for k, (f, args) in finished(futures[fut], fut.result()).items():
+                    running.add(submit(k, f, args))
         except KilledWorker as e:
             for fut in futures:
                 fut.cancel()
@@ -112,5 +149,8 @@ class Engine:
             raise EngineError(f"a study task failed on the Dask cluster: {type(e).__name__}: {e}") from e
 
 
-def _tagged(j: int, f, args):
-    return j, f(*args)
+def _workers(jobs: int | None) -> int:
+    """Worker processes for `jobs`: None or -1 = all cores."""
+    import os
+
+    return os.cpu_count() or 1 if jobs is None or jobs < 0 else jobs

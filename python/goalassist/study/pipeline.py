@@ -20,7 +20,8 @@ paper's comparison) and the banks themselves are kept.
 the test block with the online estimate (the `StudyConfig.estimator` variant) and the
 goal-given diagnostic, same draws. One more task per subject and assist mode besides the
 paper's (`StudyConfig.assist`): the same test block on bank A with the controller in that
-mode (`goalassist.AssistController`'s ``mode``), as condition ``"A:<mode>"``.
+mode (`goalassist.AssistController`'s ``mode``), as condition ``"A:<mode>"``. A subject's
+stage 2 starts as soon as its own stage 1 has ended (`Engine.run`), not after everyone's.
 
 Per trial the study keeps: scored, miss, the controller's online goal estimate, %MVC per
 muscle (mean of the causal %MVC envelope from the motion onset to the release), the
@@ -344,35 +345,30 @@ def run_studies(configs, progress: bool = True, scheduler: str | None = None) ->
     `StudyResult` per configuration, with every drawn subject in it (intention to treat)."""
     configs = list(configs)
     seeds = [subject_seeds(c) for c in configs]
-    stage1 = []
-    for c, cfg in enumerate(configs):
-        for i in range(cfg.n_subjects):
-            stage1.append((prepare_task, (i, seeds[c][i], cfg)))
-            stage1.append((policies_task, (i, seeds[c][i], cfg)))
-    jobs = configs[0].jobs
-    with engine.Engine(jobs=jobs, scheduler=scheduler, progress=progress) as eng:
-        done1 = eng.map(stage1, desc="stage 1: NR, NA, familiarisation, estimators")
-        prepared, pol = {}, {}
-        stage2, where = [], []
-        for c, cfg in enumerate(configs):
-            for i in range(cfg.n_subjects):
-                j = 2 * sum(x.n_subjects for x in configs[:c]) + 2 * i
-                prepared[c, i], pol[c, i] = done1[j], done1[j + 1]
-                for b in BANKS:
-                    stage2.append((bank_task, (i, seeds[c][i], cfg, b, prepared[c, i])))
-                    where.append((c, i, b))
-                for m in cfg.extra_modes():
-                    stage2.append((mode_task, (i, seeds[c][i], cfg, m, prepared[c, i])))
-                    where.append((c, i, m))
-        done2 = dict(zip(where, eng.map(stage2, desc="stage 2: assisted test blocks")))
+    subjects = [(c, i) for c, cfg in enumerate(configs) for i in range(cfg.n_subjects)]
+    # The long first stages first; each subject's assisted blocks follow its own.
+    first = {("prepare", c, i): (prepare_task, (i, seeds[c][i], configs[c])) for c, i in subjects}
+    first |= {("policies", c, i): (policies_task, (i, seeds[c][i], configs[c])) for c, i in subjects}
+
+    def assisted_blocks(key, prepared: dict) -> dict:
+        if key[0] != "prepare":
+            return {}
+        _, c, i = key
+        cfg, seed = configs[c], seeds[c][i]
+        blocks = {("bank", c, i, b): (bank_task, (i, seed, cfg, b, prepared)) for b in BANKS}
+        return blocks | {("mode", c, i, m): (mode_task, (i, seed, cfg, m, prepared)) for m in cfg.extra_modes()}
+
+    with engine.Engine(jobs=configs[0].jobs, scheduler=scheduler, progress=progress) as eng:
+        done = eng.run(first, assisted_blocks, desc="study: subjects' blocks")
     results = []
     for c, cfg in enumerate(configs):
         subjects, bank_files, fallbacks = [], {}, []
         for i in range(cfg.n_subjects):
-            modes = {m: done2[c, i, m] for m in cfg.extra_modes()}
-            subjects.append(_assemble(cfg, i, seeds[c][i], prepared[c, i], pol[c, i], {b: done2[c, i, b] for b in BANKS}, modes))
-            bank_files.update(pol[c, i]["bank_files"])
-            reasons = {**pol[c, i]["fallbacks"], **prepared[c, i]["fallbacks"]}
+            prepared, pol = done["prepare", c, i], done["policies", c, i]
+            modes = {m: done["mode", c, i, m] for m in cfg.extra_modes()}
+            subjects.append(_assemble(cfg, i, seeds[c][i], prepared, pol, {b: done["bank", c, i, b] for b in BANKS}, modes))
+            bank_files.update(pol["bank_files"])
+            reasons = {**pol["fallbacks"], **prepared["fallbacks"]}
             fallbacks += [{"subject": f"S{i + 1}", "seed": seeds[c][i], "what": what, "reason": why} for what, why in reasons.items()]
         results.append(StudyResult(config=cfg, subjects=tuple(subjects), fallbacks=tuple(fallbacks), bank_files=bank_files))
     return results
