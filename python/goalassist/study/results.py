@@ -337,7 +337,7 @@ class StudyResult:
             "format": FORMAT,
             "version": VERSION,
             "simulated": True,
-            "note": "SIMULATED subjects (goalassist.SimulatedSubject); no recordings of people.",
+            "note": "SIMULATED subjects (goalassist.wearer.SimulatedSubject); no recordings of people.",
             "config": _jsonable(self.config.to_dict()),
             "muscles": list(MUSCLES),
             "channels": list(CHANNELS),
