@@ -1,5 +1,5 @@
 """Speed-up of the study on a Dask LocalCluster with 1 vs 2 worker processes (and the local
-joblib engine for reference), and a check that all give byte-identical ``results.json``.
+local process pool for reference), and a check that all give byte-identical ``results.json``.
 
 Prints wall times, the speed-up and the identity; no asserts. The machine's other load
 enters the times, so run it on a quiet machine. Run:
@@ -27,8 +27,8 @@ def main():
             texts[f"dask {workers}"] = run_study(cfg, progress=False, scheduler=cluster.scheduler_address).to_json()
             times[f"dask {workers}"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    texts["joblib 2"] = run_study(cfg, progress=False).to_json()
-    times["joblib 2"] = time.perf_counter() - t0
+    texts["local 2"] = run_study(cfg, progress=False).to_json()
+    times["local 2"] = time.perf_counter() - t0
     print(f"study of {cfg.n_subjects} subjects x {cfg.throws} throws")
     for k, t in times.items():
         print(f"  {k:<9} workers: {t:7.1f} s")

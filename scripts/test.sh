@@ -20,7 +20,9 @@ phase "install (the extension's release build included)"
 # The Rust tests in the release profile the extension was built with. The binding crate is in
 # the selection (it has no tests) so that its dependencies' features unify as in the maturin
 # build: nalgebra, num-traits and simba are then the extension's build, not compiled again.
-cargo test --release --workspace
+# The criterion benches' crate has no tests; building its example would compile criterion
+# and its dependencies (serde, regex, clap) for nothing (`cargo bench` builds them).
+cargo test --release --workspace --exclude goalassist-benches
 phase "cargo test"
 # Tests that share an expensive session fixture run in one worker (tests/conftest.py groups them).
 "$VENV"/bin/python -m pytest -q -n "$JOBS" --dist loadgroup --durations=10 "$@"

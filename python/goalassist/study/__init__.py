@@ -5,7 +5,7 @@ Modules
     protocol         what a subject goes through (NR, NA, familiarisation, A, A5, goal given)
     estimation       the goal-estimator variants and their checks
     pipeline         the tasks of one subject and `run_study`
-    engine           joblib locally or a Dask cluster
+    engine           a local process pool or a Dask cluster
     results          `StudyResult` (``results.json``, `StudyResult.load`)
     stats            intervals, tests, effect sizes, mixed models
     analysis         the statistics of a result

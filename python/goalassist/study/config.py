@@ -102,7 +102,7 @@ class StudyConfig:
     seed : int
         Root seed; subject ``i`` uses ``SeedSequence(seed).spawn(n_subjects)[i]``.
     jobs : int or None
-        Local worker processes (joblib); None = all cores. Never changes a result and is
+        Local worker processes; None = all cores. Never changes a result and is
         not written to ``results.json``.
     bank_goals, bank5_goals : tuple of float
         Goals (m) of the paper's bank (condition A) and of the five-policy bank (A5).

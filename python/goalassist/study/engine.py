@@ -1,4 +1,4 @@
-"""Where the study's tasks run: joblib processes on this machine, or a Dask cluster.
+"""Where the study's tasks run: worker processes on this machine, or a Dask cluster.
 
 A task is ``(function, args)``; `Engine.map` returns the results in task order and
 `Engine.run` by task key, whatever the order they finish in, so a result never depends on
@@ -14,19 +14,20 @@ it; nothing is written then (``results.json`` is only written after all tasks fi
 
 from __future__ import annotations
 
+import os
+
 
 class EngineError(RuntimeError):
     """A task could not be completed (e.g. its Dask workers kept dying)."""
 
 
 class Engine:
-    """Runs lists of tasks locally (joblib) or on a Dask scheduler.
+    """Runs lists of tasks locally (a process pool) or on a Dask scheduler.
 
     Parameters
     ----------
     jobs : int or None
-        Local worker processes (joblib's loky pool); None or -1 = all cores; ignored with
-        a scheduler.
+        Local worker processes; None or -1 = all cores; ignored with a scheduler.
     scheduler : str, dask.distributed.Client or None
         A scheduler address or an existing client; None = local.
     progress : bool
@@ -102,22 +103,26 @@ class Engine:
         return out
 
     def _local(self, tasks: dict, finished) -> None:
-        from concurrent.futures import FIRST_COMPLETED, wait
+        import multiprocessing
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        from joblib.externals.loky import get_reusable_executor
-
-        executor = get_reusable_executor(max_workers=_workers(self.jobs))
-        pending = {executor.submit(f, *args): key for key, (f, args) in tasks.items()}
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    key = pending.pop(fut)
-                    for k, (f, args) in finished(key, fut.result()).items():
-                        pending[executor.submit(f, *args)] = k
-        finally:
-            for fut in pending:
-                fut.cancel()
+        workers = _workers(self.jobs)
+        # Fresh processes (spawn: no inherited threads or locks), one BLAS thread per core
+        # each, as joblib's workers have.
+        context = multiprocessing.get_context("spawn")
+        threads = max(1, (os.cpu_count() or 1) // workers)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_limit_threads, initargs=(threads,)) as executor:
+            pending = {executor.submit(f, *args): key for key, (f, args) in tasks.items()}
+            try:
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        key = pending.pop(fut)
+                        for k, (f, args) in finished(key, fut.result()).items():
+                            pending[executor.submit(f, *args)] = k
+            finally:
+                for fut in pending:
+                    fut.cancel()
 
     def _dask(self, tasks: dict, finished) -> None:
         from dask.distributed import as_completed
@@ -151,6 +156,10 @@ class Engine:
 
 def _workers(jobs: int | None) -> int:
     """Worker processes for `jobs`: None or -1 = all cores."""
-    import os
-
     return os.cpu_count() or 1 if jobs is None or jobs < 0 else jobs
+
+
+def _limit_threads(threads: int) -> None:
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=threads)

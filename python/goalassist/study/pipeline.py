@@ -36,7 +36,7 @@ bug and stops the run.
 
 Randomness: subject ``i`` is seeded from ``np.random.SeedSequence(seed).spawn(n)[i]``, so a
 subject's results depend only on ``(seed, i)`` and the configuration, never on `jobs`, on
-the engine (joblib or Dask) or on the order in which tasks finish. ``results.json`` holds
+the engine (local processes or Dask) or on the order in which tasks finish. ``results.json`` holds
 numbers only: two runs with the same configuration give byte-identical files.
 """
 
@@ -328,7 +328,7 @@ def run_study(config: StudyConfig | None = None, progress: bool = True, schedule
         Show a tqdm bar (tasks) on stderr.
     scheduler : str or None
         Address of a Dask scheduler (``"tcp://host:8786"``) to run the tasks on; None runs
-        them locally with joblib (`StudyConfig.jobs` processes). Results are identical.
+        them locally (`StudyConfig.jobs` processes). Results are identical.
 
     Returns
     -------
