@@ -1,6 +1,7 @@
 """The engine: a real Dask LocalCluster (2 worker processes) gives byte-identical results to
 the local joblib run; a lost worker is retried, or the run fails with a clear message."""
 
+import json
 import os
 
 import pytest
@@ -21,11 +22,15 @@ def cluster():
 
 
 def test_cluster_results_are_byte_identical_to_local(cluster, tiny_study):
+    # One subject on the cluster against the local study's first: a subject's seed is
+    # SeedSequence(seed).spawn(n)[i] whatever n, so its results may not depend on how many
+    # were drawn, nor on where its tasks ran. (The command-line test compares whole files.)
     from conftest import TINY_STUDY
 
-    remote = run_study(StudyConfig(**TINY_STUDY, jobs=2), progress=False, scheduler=cluster.scheduler_address)
-    assert remote.to_json() == tiny_study.to_json()
-    assert remote.bank_files == tiny_study.bank_files
+    remote = run_study(StudyConfig(**{**TINY_STUDY, "n_subjects": 1}, jobs=2), progress=False, scheduler=cluster.scheduler_address)
+    first = lambda r: json.dumps(json.loads(r.to_json())["subjects"][0])  # noqa: E731
+    assert first(remote) == first(tiny_study)
+    assert remote.bank_files == {k: v for k, v in tiny_study.bank_files.items() if k.startswith("S1-")}
 
 
 def _die_once(marker: str, x: int) -> int:
