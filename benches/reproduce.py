@@ -8,7 +8,7 @@ run: wall time, CPU time of the run and its workers (user + system; the machine'
 stretches the wall time but hardly the CPU time), the 1-minute load average before and after,
 and the sha256 of ``results.json`` (the same for every run of one version).
 
-Measured on the 2-core machine at a load of 1-2: 251 s wall, 480 s CPU (before the line
+Measured on the 2-core machine at a load of 1.4-2: 230 s wall, 440 s CPU (before the line
 search's warm start and the per-subject task chain: 336 s, 604 s).
 """
 
