@@ -24,7 +24,6 @@ import argparse
 import collections
 import json
 import pickle
-import sys
 import tempfile
 import time
 
@@ -92,4 +91,3 @@ if __name__ == "__main__":
         solve(args.path, args.out)
     else:
         compare(args.a, args.b)
-    sys.exit(0)

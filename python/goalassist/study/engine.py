@@ -107,8 +107,8 @@ class Engine:
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         workers = _workers(self.jobs)
-        # Fresh processes (spawn: no inherited threads or locks), one BLAS thread per core
-        # each, as joblib's workers have.
+        # Fresh processes (spawn: no inherited threads or locks), sharing the cores' BLAS
+        # threads between them (cores // workers each), as joblib's workers do.
         context = multiprocessing.get_context("spawn")
         threads = max(1, (os.cpu_count() or 1) // workers)
         with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_limit_threads, initargs=(threads,)) as executor:
