@@ -55,9 +55,12 @@ macro_rules! controller_methods {
         #[pymethods]
         impl PyAssistController {
             /// `goal_model = (coef (12,), intercept)` maps the raw features to the goal (m);
-            /// `weights` maps the goal to the blend weights.
+            /// `weights` maps the goal to the blend weights. `refinement = (coef (J, 24),
+            /// intercept (J,), every_ms, max_weight_rate)`: after the onset, every `every_ms` the
+            /// next row maps the onset's features and the latest window's to a new estimate, and
+            /// the weights move toward it at most `max_weight_rate` bank positions per second.
             #[new]
-            #[pyo3(signature = (blend, goal_model, weights, latency_ms = $latency_ms, window_ms = $window_ms, mode = $mode, exoskeleton = None, emg_gain = None))]
+            #[pyo3(signature = (blend, goal_model, weights, latency_ms = $latency_ms, window_ms = $window_ms, mode = $mode, exoskeleton = None, emg_gain = None, refinement = None))]
             #[allow(clippy::too_many_arguments)]
             fn new(
                 blend: &Bound<'_, PyBlendedPolicy>,
@@ -68,11 +71,13 @@ macro_rules! controller_methods {
                 mode: &str,
                 exoskeleton: Option<&Bound<'_, PyAny>>,
                 emg_gain: Option<f64>,
+                refinement: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>, f64, f64)>,
             ) -> PyResult<Self> {
                 let (coef, intercept): (Bound<'_, PyAny>, f64) = goal_model.extract().or_else(|_| value_error("goal_model must be a (coef, intercept) pair"))?;
                 let exoskeleton = exoskeleton.map(|e| e.cast::<PyTwoLinkArm>().map(|e| e.get().inner).or_else(|_| value_error("exoskeleton must be a TwoLinkArm (the robot's links alone)"))).transpose()?;
                 let coef = array(&coef, "goal_model coef")?;
-                let settings = Settings::new(&coef, intercept, &weights.get().inner, latency_ms, window_ms, mode, exoskeleton, emg_gain).py()?;
+                let refinement = refinement.map(|(c, d, every, rate)| erased::controller::refinement(&array(&c, "refinement coef")?, &array(&d, "refinement intercept")?, every, rate).py()).transpose()?;
+                let settings = Settings::new(&coef, intercept, &weights.get().inner, latency_ms, window_ms, mode, exoskeleton, emg_gain, refinement).py()?;
                 Ok(Self { inner: Controller::build(&blend.get().inner, &settings).py()? })
             }
 
@@ -156,7 +161,10 @@ getters! {
     release_time -> Option<f64> = c => c.release_time();
     phase -> &'static str = c => c.phase().as_str();
     step -> Option<usize> = c => match c.phase() { lbc::Phase::Assisting { step } => Some(step), _ => None };
+    /// The latest goal estimate (m): the onset's, or the newest refined one.
     goal_estimate -> Option<f64> = c => c.goal_estimate();
+    /// Refined estimates made since the onset (0 without `refinement`).
+    refinements_applied -> usize = c => c.refinements_applied();
     fault -> bool = c => c.fault().is_some();
     /// Why the controller faulted (e.g. "qd1 above the joint speed limit"), or `None`.
     fault_reason -> Option<&'static str> = c => c.fault().map(|f| f.as_str());

@@ -51,6 +51,8 @@ mod _core {
         m.add("DEFAULT_LATENCY_MS", lbc::limits::DEFAULT_LATENCY_MS)?;
         m.add("DEFAULT_WINDOW_MS", lbc::limits::DEFAULT_WINDOW_MS)?;
         m.add("DEFAULT_MODE", lbc::limits::DEFAULT_MODE)?;
+        m.add("DEFAULT_REFINE_EVERY_MS", lbc::refinement::DEFAULT_EVERY_MS)?;
+        m.add("DEFAULT_MAX_WEIGHT_RATE", lbc::refinement::DEFAULT_MAX_RATE)?;
         m.add("ASSIST_MODES", pyo3::types::PyTuple::new(m.py(), lbc::ModeName::ALL.map(|mode| mode.as_str()))?)?;
         m.add("GRAVITY", ilqr::GRAVITY)?;
         m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;

@@ -28,6 +28,8 @@ ONSET_THRESHOLD: float
 DEFAULT_LATENCY_MS: float
 DEFAULT_WINDOW_MS: float
 DEFAULT_MODE: str
+DEFAULT_REFINE_EVERY_MS: float
+DEFAULT_MAX_WEIGHT_RATE: float
 # The controller's assist modes, by name (`AssistController`'s ``mode``).
 ASSIST_MODES: tuple[str, ...]
 GRAVITY: float
@@ -42,7 +44,9 @@ __all__ = [
     "DEFAULT_LIMIT_WEIGHT",
     "DEFAULT_LIMIT_WIDTH",
     "DEFAULT_MAX_ITER",
+    "DEFAULT_MAX_WEIGHT_RATE",
     "DEFAULT_MODE",
+    "DEFAULT_REFINE_EVERY_MS",
     "DEFAULT_TEMPERATURE",
     "DEFAULT_TOL",
     "DEFAULT_WINDOW_MS",
@@ -448,7 +452,7 @@ class WeightMap:
 class AssistController:
     """The online loop: onset, goal estimate, weights, blend, safe command; one tick per ms."""
 
-    def __new__(cls, blend: BlendedPolicy, goal_model: tuple[ArrayLike, float], weights: WeightMap, latency_ms: float = 80.0, window_ms: float = 30.0, mode: str = "lbc-clock", exoskeleton: TwoLinkArm | None = None, emg_gain: float | None = None) -> Self: ...
+    def __new__(cls, blend: BlendedPolicy, goal_model: tuple[ArrayLike, float], weights: WeightMap, latency_ms: float = 80.0, window_ms: float = 30.0, mode: str = "lbc-clock", exoskeleton: TwoLinkArm | None = None, emg_gain: float | None = None, refinement: tuple[ArrayLike, ArrayLike, float, float] | None = None) -> Self: ...
     def tick(self, t: float, emg: ArrayLike, q: ArrayLike, qd: ArrayLike, pressure: ArrayLike) -> _Array: ...
     def revise_emg(self, ticks_ago: int, emg: ArrayLike) -> bool: ...
     def release(self, t: float) -> None: ...
@@ -461,6 +465,8 @@ class AssistController:
     def step(self) -> int | None: ...
     @property
     def goal_estimate(self) -> float | None: ...
+    @property
+    def refinements_applied(self) -> int: ...
     @property
     def fault(self) -> bool: ...
     @property

@@ -16,7 +16,10 @@ differs in how ``y`` becomes the blend weights ``w`` of the bank's policies:
   calibrated map into one monotone table;
 - ``cautious``: the ``paper`` map read at ``y - h``, ``h`` the half-width of the estimate's
   90 % interval: a wide interval leans to the nearer goal's policy, the one that commands less
-  pressure (an unbounded one gives the nearest goal's weights).
+  pressure (an unbounded one gives the nearest goal's weights);
+- ``refined``: the ``paper`` estimate and map at the onset, then refined during the movement
+  (`goalassist.refinement`): every 10 ms a new estimate from the onset's features and the
+  latest window's, the weights following it at a capped speed.
 """
 
 from __future__ import annotations
@@ -31,13 +34,13 @@ from .blend import bank_goals, calibrate_weights
 #: movement phase estimated online, gravity and inertia compensation of the robot's own
 #: links, and proportional myoelectric control (each PAM follows its agonists' EMG).
 #: The goal estimator's variants (module docstring).
-ESTIMATORS = ("paper", "train123", "monotone", "cautious")
+ESTIMATORS = ("paper", "train123", "monotone", "cautious", "refined")
 
 
 def variant_maps(name: str, y_lin, y) -> dict:
     """What variant `name` adds to its linear estimate ``y_lin`` of the training goals `y`:
     ``map_x, map_y`` (the ``monotone`` variant's isotonic map, empty otherwise) and
-    ``sigmoid_a, sigmoid_b`` (the ``paper`` and ``cautious`` variants' sigmoid for a
+    ``sigmoid_a, sigmoid_b`` (the ``paper``, ``cautious`` and ``refined`` variants' sigmoid for a
     two-policy bank, from a logistic regression of "the goal was the farthest" on ``y_lin``;
     None otherwise)."""
     y_lin, y = np.asarray(y_lin, float), np.asarray(y, float)
@@ -48,7 +51,7 @@ def variant_maps(name: str, y_lin, y) -> dict:
 
         iso = IsotonicRegression(increasing=True, out_of_bounds="clip").fit(y_lin, y)
         map_x, map_y = np.asarray(iso.X_thresholds_, float), np.asarray(iso.y_thresholds_, float)
-    if name in ("paper", "cautious"):
+    if name in ("paper", "cautious", "refined"):
         from sklearn.linear_model import LogisticRegression
 
         far = (y == y.max()).astype(int)
@@ -60,9 +63,12 @@ def variant_maps(name: str, y_lin, y) -> dict:
 def estimator_variant(est) -> dict:
     """The variant fields `weight_map` reads, from a loaded `GoalEstimator`: its file's
     context (files from before variants were stored are ``train123``: every goal, calibrated
-    weights) and its interval's half-width."""
+    weights), its interval's half-width and its ``refinement`` (`Refinement` or None)."""
+    from .refinement import Refinement
+
     context = getattr(est, "context_", {})
     return {
+        "refinement": Refinement.from_dict(context["refinement"]) if context.get("refinement") else None,
         "interval_halfwidth": est.interval_halfwidth_,
         "name": context.get("variant", "train123"),
         "sigmoid_a": context.get("sigmoid_a"),
@@ -80,7 +86,7 @@ def weight_map(fit: dict, calibrated: WeightMap) -> WeightMap:
     else `calibrated` itself."""
     name = fit["name"]
     sigmoid = calibrated.n_policies == 2 and fit["sigmoid_a"] is not None and fit["sigmoid_a"] > 0
-    if name == "paper" and sigmoid:
+    if name in ("paper", "refined") and sigmoid:
         return WeightMap.sigmoid(fit["sigmoid_a"], fit["sigmoid_b"])
     if name == "monotone" and fit["map_x"].size >= 2:
         positions = np.maximum.accumulate([calibrated.position(float(y)) for y in fit["map_y"]])
@@ -106,7 +112,8 @@ def _leaning(fit: dict, calibrated: WeightMap, sigmoid: bool) -> WeightMap:
 
 
 def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrated: WeightMap | None = None, mode: str = DEFAULT_MODE,
-                      latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, emg_gain: float | None = None) -> AssistController:
+                      latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS, emg_gain: float | None = None,
+                      refinement=None) -> AssistController:
     """The online controller of `bank` for a wearer whose goal is ``goal_model = (coef, intercept)``
     (a `GoalEstimator`'s ``to_linear()``, or ``(zeros, goal)`` for a goal given in advance).
 
@@ -126,6 +133,9 @@ def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrat
         The onset features' latency and window.
     emg_gain : float, optional
         ``"emg-proportional"`` only: full pressure at this fraction of the MVC.
+    refinement : Refinement, optional
+        The goal estimate refined during the movement (`goalassist.refinement`; the blending
+        modes only); the onset's estimate throughout when None.
     """
     subject = bank.policies[0].subject
     if calibrated is None:
@@ -133,8 +143,10 @@ def assist_controller(bank, goal_model, variant: dict | None = None, *, calibrat
         calibrated = calibrate_weights(bank, subject, goal_range=(goals[0], goals[-1]))
     weights = calibrated if variant is None else weight_map(variant, calibrated)
     exo = subject.exoskeleton_arm() if mode == "transparent" else None
-    gain = {} if emg_gain is None else {"emg_gain": emg_gain}
-    return AssistController(bank, goal_model=goal_model, weights=weights, latency_ms=latency_ms, window_ms=window_ms, mode=mode, exoskeleton=exo, **gain)
+    extra = {} if emg_gain is None else {"emg_gain": emg_gain}
+    if refinement is not None:
+        extra["refinement"] = refinement.controller_argument()
+    return AssistController(bank, goal_model=goal_model, weights=weights, latency_ms=latency_ms, window_ms=window_ms, mode=mode, exoskeleton=exo, **extra)
 
 
 __all__ = ["ASSIST_MODES", "ESTIMATORS", "assist_controller", "estimator_variant", "variant_maps", "weight_map"]

@@ -84,6 +84,8 @@ def _window(trial: Trial, latency: float, window: float, threshold: float, label
     # times that sit exactly on the boundary.
     last = math.floor((onset_time - latency - t0) * trial.rate + 1e-6)
     start = last - n + 1
+    if last >= len(trial.time):
+        raise ValueError(f"{label}: the feature window ({window * 1e3:g} ms ending {-latency * 1e3:g} ms after the onset) ends after the recording")
     if start < 0:
         raise ValueError(
             f"{label}: the feature window ({window * 1e3:g} ms ending {latency * 1e3:g} ms before the onset at "

@@ -2,7 +2,7 @@
 
 use ilqr::models::MeasuredState;
 use ilqr::{Dynamics, TwoLinkArm};
-use lbc::{AssistController, BlendedPolicy, GoalModel, ModeName, PamJoints, WeightMap};
+use lbc::{AssistController, BlendedPolicy, GoalModel, ModeName, PamJoints, RefinedModel, Refinement, WeightMap};
 
 use crate::array::Array;
 use crate::error::{argument, Result};
@@ -35,25 +35,40 @@ pub struct Settings<'a> {
     /// The robot's links alone (mode "transparent").
     pub exoskeleton: Option<TwoLinkArm>,
     pub emg_gain: f64,
+    /// The goal estimate refined during the movement ([`lbc::refinement`]).
+    pub refinement: Option<Refinement>,
+}
+
+/// A refinement from its arrays: `coef` `(J, 24)` (the onset's 12 features, then the latest
+/// window's), `intercept` `(J,)`, one row per update `every_ms` apart.
+pub fn refinement(coef: &Array, intercept: &Array, every_ms: f64, max_rate: f64) -> Result<Refinement> {
+    let rows = coef.rows::<24>()?;
+    let d = intercept.values(&[rows.len()])?;
+    let models = rows.iter().zip(d).map(|(c, &intercept)| RefinedModel { onset: c.fixed_rows::<12>(0).into(), recent: c.fixed_rows::<12>(12).into(), intercept }).collect();
+    Ok(Refinement::new(models, every_ms, max_rate)?)
 }
 
 impl<'a> Settings<'a> {
     /// The settings from the constructor's arguments: `coef` `(12,)` and `intercept` map the
     /// features to the goal; `exoskeleton` and `emg_gain` only for the modes that take them.
     #[allow(clippy::too_many_arguments)]
-    pub fn new(coef: &Array, intercept: f64, weights: &'a WeightMap, latency_ms: f64, window_ms: f64, mode: &str, exoskeleton: Option<TwoLinkArm>, emg_gain: Option<f64>) -> Result<Self> {
+    pub fn new(coef: &Array, intercept: f64, weights: &'a WeightMap, latency_ms: f64, window_ms: f64, mode: &str, exoskeleton: Option<TwoLinkArm>, emg_gain: Option<f64>, refinement: Option<Refinement>) -> Result<Self> {
         let goal = GoalModel { coef: coef.vector()?, intercept };
         let mode = ModeName::parse(mode)?;
         if exoskeleton.is_some() {
             mode.takes("exoskeleton")?;
         }
         let emg_gain = emg_gain.map(|g| mode.takes("emg_gain").map(|()| g)).transpose()?.unwrap_or(lbc::myoelectric::DEFAULT_GAIN);
-        Ok(Settings { goal, weights, latency_ms, window_ms, mode, exoskeleton, emg_gain })
+        Ok(Settings { goal, weights, latency_ms, window_ms, mode, exoskeleton, emg_gain, refinement })
     }
 
     fn make<M: Dynamics<NX, NU> + MeasuredState + PamJoints, const NX: usize, const NU: usize>(&self, bank: &BlendedPolicy<NX, NU>, model: &M) -> Result<AssistController<NX, NU>> {
         let mode = self.mode.mode(model, self.exoskeleton, self.emg_gain)?;
-        Ok(AssistController::for_model(bank.clone(), model, self.goal, self.weights.clone(), self.latency_ms, self.window_ms).and_then(|c| c.with_mode(mode))?)
+        let c = AssistController::for_model(bank.clone(), model, self.goal, self.weights.clone(), self.latency_ms, self.window_ms)?.with_mode(mode)?;
+        Ok(match &self.refinement {
+            Some(r) => c.with_refinement(r.clone())?,
+            None => c,
+        })
     }
 }
 

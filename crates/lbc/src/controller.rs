@@ -23,6 +23,10 @@
 //! the wearer brakes it), and 50 ms is short beside the PAM's 0.4 s deflation lag, so the
 //! robot lets go about as fast as its air can leave.
 //!
+//! With a [`Refinement`] ([`AssistController::with_refinement`]) the blending modes keep
+//! estimating the goal after the onset and move the weights toward each new estimate at a
+//! capped speed ([`crate::refinement`]); `goal_estimate` is then the latest estimate.
+//!
 //! Assist modes ([`AssistMode`], [`AssistController::with_mode`]); every mode keeps the same
 //! safety contract (faults vent, the release ramps, every command inside the actuator box):
 //! - `LbcClock` (the default, the paper's scheme): the blend at the clock step `k` above.
@@ -51,6 +55,7 @@ use crate::mode_name::ModeName;
 use crate::myoelectric::EmgProportional;
 use crate::onset::{is_onset, DEFAULT_ONSET_THRESHOLD};
 use crate::phase::PhaseEstimator;
+use crate::refinement::{Drift, Refinement};
 use crate::transparent::{AccelerationEstimate, ExoCompensation};
 use crate::weights::WeightMap;
 
@@ -233,6 +238,11 @@ pub struct AssistController<const NX: usize = 8, const NU: usize = 2> {
     weight_sum: f64,
     /// Joint accelerations from the measured velocities (`Transparent`, before the release).
     acceleration: AccelerationEstimate,
+    /// The refined estimator ([`crate::refinement`]) and its update period in ticks; the
+    /// onset's features and the weights' position of the trial.
+    refinement: Option<(Refinement, usize)>,
+    onset_psi: SVector<f64, N_FEATURES>,
+    drift: Drift,
 }
 
 /// Largest nominal command of any policy of `blend`, per channel.
@@ -304,7 +314,31 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             phase_estimator,
             weight_sum: 0.0,
             acceleration: AccelerationEstimate::default(),
+            refinement: None,
+            onset_psi: SVector::zeros(),
+            drift: Drift::start(0.0, f64::NAN),
         })
+    }
+
+    /// This controller refining its goal estimate during the movement ([`crate::refinement`]);
+    /// only the blending modes estimate a goal.
+    pub fn with_refinement(mut self, refinement: Refinement) -> Result<Self, Error> {
+        if self.mode.from_first_tick() {
+            return invalid("refinement", format!("mode {} estimates no goal to refine", self.mode.as_str()));
+        }
+        let every = refinement.every_ticks(self.blend.dt());
+        self.refinement = Some((refinement, every));
+        self.reset();
+        Ok(self)
+    }
+
+    pub fn refinement(&self) -> Option<&Refinement> {
+        self.refinement.as_ref().map(|(r, _)| r)
+    }
+
+    /// Refined estimates made since the onset.
+    pub fn refinements_applied(&self) -> usize {
+        self.drift.applied
     }
 
     /// This controller in `mode`. `Transparent` and `EmgProportional` need a command of the two
@@ -312,6 +346,9 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
     /// follow no plan).
     pub fn with_mode(mut self, mode: AssistMode) -> Result<Self, Error> {
         let unplanned = mode.from_first_tick();
+        if unplanned && self.refinement.is_some() {
+            return invalid("mode", format!("{} estimates no goal, but the controller refines one", mode.as_str()));
+        }
         if unplanned && NU != 2 {
             return invalid("mode", format!("{} drives two PAMs, but the bank's command has {NU} entries", mode.as_str()));
         }
@@ -357,6 +394,8 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
         self.phase_estimator.restart();
         self.weight_sum = 0.0;
         self.acceleration = AccelerationEstimate::default();
+        self.onset_psi = SVector::zeros();
+        self.drift = Drift::start(0.0, f64::NAN);
     }
 
     /// The ball left the hand at `t` (s, the clock of `tick`): from the first tick at or after
@@ -468,11 +507,36 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
         let newest_lag = self.latency.min(self.filled - 1);
         let oldest_lag = (self.latency + self.window - 1).min(self.filled - 1);
         self.onset_read = Some((self.ticks - 1 - oldest_lag, self.ticks - 1 - newest_lag));
+        self.window_mean(newest_lag, oldest_lag)
+    }
+
+    /// Average of the samples `newest_lag ..= oldest_lag` ticks before the newest.
+    fn window_mean(&self, newest_lag: usize, oldest_lag: usize) -> SVector<f64, N_FEATURES> {
         let mut sum = SVector::<f64, N_FEATURES>::zeros();
         for lag in newest_lag..=oldest_lag {
             sum += self.lagged(lag);
         }
         sum / (oldest_lag - newest_lag + 1) as f64
+    }
+
+    /// The refined estimate due at clock step `k`, if any, as the weights' new target, and the
+    /// weights at the position the speed cap allows at time `t`. `Err` on a non-finite estimate.
+    fn refine(&mut self, t: f64, k: usize) -> Result<(), Fault> {
+        let Some((r, every)) = &self.refinement else { return Ok(()) };
+        if let Some(j) = r.due(k, *every, self.drift.applied) {
+            let recent = self.window_mean(0, (self.window - 1).min(self.filled - 1));
+            let y = r.models()[j].goal(&self.onset_psi, &recent);
+            if !y.is_finite() {
+                return Err(Fault::NonFiniteInput);
+            }
+            self.goal_estimate = Some(y);
+            self.drift.target = self.weight_map.position(y);
+            self.drift.applied = j + 1;
+        }
+        let s = self.drift.advance(t, r.max_rate());
+        self.weight_map.weights_at(s, &mut self.weights);
+        self.weight_sum = self.weights[..self.blend.len()].iter().sum();
+        Ok(())
     }
 
     fn fault_with(&mut self, f: Fault) -> Command<NU> {
@@ -548,11 +612,16 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             self.weight_sum = self.weights[..self.blend.len()].iter().sum();
             self.phase_estimator.restart();
             self.onset_time = t;
+            self.onset_psi = psi;
+            self.drift = Drift::start(self.weight_map.position(y), t);
             self.phase = Phase::Assisting { step: 0 };
         }
         match self.phase {
             Phase::Assisting { .. } => {
                 let k = ((t - self.onset_time) / self.blend.dt()).round() as usize;
+                if let Err(f) = self.refine(t, k) {
+                    return self.fault_with(f);
+                }
                 match self.mode {
                     AssistMode::LbcPhase => self.phase_tick(k, m),
                     _ => self.clock_tick(k, m),

@@ -15,6 +15,7 @@ pub mod myoelectric;
 pub mod onset;
 pub mod phase;
 pub mod policy;
+pub mod refinement;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod transparent;
@@ -28,6 +29,7 @@ pub use mode_name::ModeName;
 pub use myoelectric::EmgProportional;
 pub use phase::PhaseEstimator;
 pub use policy::{PolicyArrays, PolicyTable};
+pub use refinement::{RefinedModel, Refinement};
 pub use transparent::{ExoCompensation, PamJoints};
 pub use weights::WeightMap;
 

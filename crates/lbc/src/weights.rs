@@ -97,8 +97,13 @@ impl WeightMap {
 
     /// Weights for goal `y` into `w[..n]`.
     pub fn weights(&self, y: f64, w: &mut [f64]) {
+        self.weights_at(self.position(y), w)
+    }
+
+    /// Weights at bank position `s` (clamped to `0 ..= n - 1`) into `w[..n]`.
+    pub fn weights_at(&self, s: f64, w: &mut [f64]) {
         let n = self.n_policies();
-        let s = self.position(y).clamp(0.0, (n - 1) as f64);
+        let s = s.clamp(0.0, (n - 1) as f64);
         let i = (s.floor() as usize).min(n - 2);
         let f = s - i as f64;
         w[..n].fill(0.0);

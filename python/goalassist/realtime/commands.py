@@ -113,7 +113,8 @@ def _run(args) -> int:
         if args.emg_gain is not None and args.assist != "emg-proportional":
             raise ValueError(f"--emg-gain is used only by --assist emg-proportional, not {args.assist}")
         goals = bank_goals(bank)
-        ctrl = assist_controller(bank, est.to_linear(), estimator_variant(est), mode=args.assist, latency_ms=latency, window_ms=window, emg_gain=args.emg_gain)
+        variant = estimator_variant(est)
+        ctrl = assist_controller(bank, est.to_linear(), variant, mode=args.assist, latency_ms=latency, window_ms=window, emg_gain=args.emg_gain, refinement=variant["refinement"])
     except (AttributeError, ValueError) as e:
         raise _fail("run", _flagged(e)) from None
     specs = _specs(args)
@@ -236,6 +237,7 @@ def _train(args) -> int:
     from ..assist import variant_maps
     from ..features import LATENCIES_MS, onset_features, select_latency, trial_groups
     from ..recordings import load_any_trials
+    from ..refinement import fit_refinement
 
     if (args.trials is None) == (args.simulated is None):
         raise _fail("train", "give either --trials FILE ... (recordings) or --simulated SEED (a simulated wearer's throws)")
@@ -244,7 +246,7 @@ def _train(args) -> int:
     try:
         loaded = _simulated_trials(args.simulated, args.throws) if args.simulated is not None else load_any_trials(args.trials, args.emg_max)
         trials = [t for t in loaded if not math.isnan(t.goal)]
-        if args.estimator in ("paper", "cautious"):  # the paper's training set: the nearest and the farthest goal
+        if args.estimator in ("paper", "cautious", "refined"):  # the paper's training set: the nearest and the farthest goal
             ends = (min(t.goal for t in trials), max(t.goal for t in trials)) if trials else ()
             trials = [t for t in trials if t.goal in ends]
         if len(trials) < 2:
@@ -262,6 +264,7 @@ def _train(args) -> int:
         X, y = onset_features(trials, latency, args.window_ms)
         est = GoalEstimator(n_components=args.components).fit(X, y)
         maps = variant_maps(args.estimator, est.predict(X), y)
+        refinement = fit_refinement(trials, latency, args.window_ms).to_dict() if args.estimator == "refined" else None
     except (OSError, ValueError) as e:
         raise _fail("train", _flagged(e)) from None
     if table is not None:
@@ -270,6 +273,8 @@ def _train(args) -> int:
     same = bool(e_max) and all(np.array_equal(e_max[0], m) for m in e_max)
     context = {"latency_ms": float(latency), "window_ms": float(args.window_ms), "n_trials": len(trials), "goals": sorted(set(float(t.goal) for t in trials)),
                "variant": args.estimator, "sigmoid_a": maps["sigmoid_a"], "sigmoid_b": maps["sigmoid_b"], "map_x": maps["map_x"].tolist(), "map_y": maps["map_y"].tolist()}
+    if refinement is not None:
+        context["refinement"] = refinement
     if same:
         context["emg_max"] = e_max[0].tolist()
     est.save(args.out, **context)

@@ -324,11 +324,40 @@ def _analyse(result) -> dict:
     }
     if result.config.extra_modes():
         out["assist_modes"] = assist_modes(result)
+    refined = refinement_error(result)
+    if refined is not None:
+        out["refinement"] = refined
     return out
 
 
 def _nanmean_or_nan(x: np.ndarray) -> float:
     return float(np.nanmean(x)) if np.isfinite(x).any() else float("nan")
+
+
+def refinement_error(result) -> dict | None:
+    """The ``refined`` estimator's error against time after the motion onset, on the A test
+    throws: per distance the RMSE (m) over every subject's throws of the onset estimate (time 0)
+    and of each refined estimate, with the number of throws it is over (a throw released
+    before an update has no estimate there). None when no subject has a refinement."""
+    fits = [s.estimation.variants.get("refined") for s in result.subjects]
+    fits = [f for f in fits if f is not None and f.refine_times_ms.size]
+    if not fits:
+        return None
+    times = max((f.refine_times_ms for f in fits), key=len)
+    J, out = len(times), {}
+    for j, d in enumerate(result.config.distances):
+        paths = []
+        for s in result.subjects:
+            onset, f = s.estimation.variants["paper"].test_estimate[j], s.estimation.variants.get("refined")
+            rows = np.full((len(onset), J + 1), np.nan)
+            rows[:, 0] = onset
+            if f is not None and f.refine_times_ms.size:
+                rows[:, 1 : 1 + f.refine_estimate.shape[2]] = f.refine_estimate[j]
+            paths.append(rows)
+        err = (np.vstack(paths) - d) ** 2
+        n = np.isfinite(err).sum(axis=0)
+        out[_key(d)] = {"rmse": [float(np.sqrt(np.nanmean(e))) if k else float("nan") for e, k in zip(err.T, n)], "throws": [int(k) for k in n]}
+    return {"times_ms": [0.0] + [float(t) for t in times], "distances": out}
 
 
 def estimation_population(results) -> dict:

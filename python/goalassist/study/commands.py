@@ -27,12 +27,17 @@ def _study_config(args, command: str, **extra):
 
 
 def _assist_modes(text: str, command: str) -> tuple[str, ...]:
-    """``--assist lbc-clock,lbc-phase`` as a tuple of distinct known modes."""
-    from .config import ASSIST_MODES
+    """``--assist lbc-clock,lbc-phase,lbc-clock/refined`` as a tuple of distinct known arms
+    (`goalassist.study.config.arm_parts`)."""
+    from .config import ASSIST_MODES, arm_parts
 
     modes = tuple(m.strip() for m in text.split(",") if m.strip())
-    bad = [m for m in modes if m not in ASSIST_MODES]
-    if not modes or bad or len(set(modes)) != len(modes):
+    try:
+        for m in modes:
+            arm_parts(m)
+    except ValueError as e:
+        raise SystemExit(f"goalassist {command}: error: --assist: {e}") from None
+    if not modes or len(set(modes)) != len(modes):
         raise SystemExit(f"goalassist {command}: error: --assist must be distinct modes among {', '.join(ASSIST_MODES)}, got {text!r}")
     return modes
 
@@ -111,7 +116,7 @@ def _print_study(result, args, out, paths) -> None:
         rates = ", ".join(f"{d} m {100 * e['shoot_rate'][d]['pooled']['estimate']:.0f}% ({100 * e['shoot_rate'][d]['pooled']['low']:.0f}-{100 * e['shoot_rate'][d]['pooled']['high']:.0f})" for d in dkeys)
         work = "; ".join(f"{who} work " + " / ".join(f"{e[f'{who}_work'][d]:.2f}" for d in dkeys) + " J (NA " + " / ".join(f"{e[f'{who}_work_na'][d]:.2f}" for d in dkeys) + ")" for who in ("robot", "wearer"))
         print(f"Assist mode {e['mode']}{' (reference)' if e['reference'] else ''}: {rates}; %MVC / NA {e['mvc_ratio_to_na']:.2f}; {work}")
-    for v in ("paper", "train123", "monotone"):
+    for v in ("paper", "train123", "monotone", "refined"):
         means = np.array([[np.nan if x is None else x for x in e["variants"][v]["mean"]] for e in st["estimation"]], dtype=float)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # an untrained variant is NaN throughout

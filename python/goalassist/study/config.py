@@ -35,10 +35,22 @@ BANKS = ("A", "A5")
 REFERENCE_MODE = "lbc-clock"
 
 
-def mode_condition(mode: str) -> str:
-    """The condition an assist mode runs as: ``"A"`` for the reference, ``"A:<mode>"`` else."""
+def arm_parts(arm: str) -> tuple[str, str | None]:
+    """An assist arm, ``"<mode>"`` or ``"<mode>/<estimator>"`` (e.g. ``"lbc-clock/refined"``:
+    the paper's controller with the refined estimator), as ``(mode, estimator or None)``;
+    None runs the study's online estimator (`StudyConfig.estimator`)."""
+    mode, _, estimator = str(arm).partition("/")
     if mode not in ASSIST_MODES:
-        raise ValueError(f"assist mode must be one of {ASSIST_MODES}, got {mode!r}")
+        raise ValueError(f"assist mode must be one of {ASSIST_MODES}, got {arm!r}")
+    if estimator and estimator not in ESTIMATORS:
+        raise ValueError(f"assist {arm!r}: the estimator after '/' must be one of {ESTIMATORS}")
+    return mode, estimator or None
+
+
+def mode_condition(mode: str) -> str:
+    """The condition an assist arm (`arm_parts`) runs as: ``"A"`` for the reference,
+    ``"A:<arm>"`` else."""
+    arm_parts(mode)
     return "A" if mode == REFERENCE_MODE else f"A:{mode}"
 #: Test conditions in report order: no robot, robot worn without assist, assist with the
 #: paper's 1 m + 3 m bank, assist with the five-policy bank (goal estimated online).
@@ -151,7 +163,10 @@ class StudyConfig:
         Assist modes (`ASSIST_MODES`) run on bank A with the goal estimated online, each as
         its own condition from the same post-familiarisation wearer and the same draws
         (`mode_condition`); ``"lbc-clock"`` is condition A itself and always runs, as the
-        reference. Written to ``results.json`` only when it is not the default.
+        reference. An entry ``"<mode>/<estimator>"`` runs the mode with that estimator
+        variant instead of `estimator` (`arm_parts`; ``"lbc-clock/refined"`` against A is
+        the paired test of refinement). Written to ``results.json`` only when it is not the
+        default.
     """
 
     n_subjects: int = 3
@@ -231,8 +246,10 @@ class StudyConfig:
         wearer = dict(self.wearer.items() if isinstance(self.wearer, dict) else (tuple(p) for p in self.wearer))
         put("wearer", tuple(sorted((str(k), check_wearer(k, x)) for k, x in wearer.items())))
         modes = (self.assist,) if isinstance(self.assist, str) else tuple(self.assist)
-        if not modes or len(set(modes)) != len(modes) or any(m not in ASSIST_MODES for m in modes):
+        if not modes or len(set(modes)) != len(modes):
             raise ValueError(f"assist must be distinct modes among {ASSIST_MODES}, got {self.assist!r}")
+        for m in modes:
+            arm_parts(m)
         put("assist", modes)
         spec = RobotSpec(error=self.robot_error, burden=self.robot_burden, overrides=self.robot)  # validates all three
         put("robot_error", spec.error)

@@ -18,6 +18,12 @@ projected on one PLS direction, ``mu = w' (psi - m) / s``, and regressed on the 
   ``g(y_lin)`` fitted to the goals of the training throws; the online controller gets the
   composition of ``g`` and the calibrated weight map as one monotone table, so the
   estimate need not be linear in the features, only ordered.
+- ``refined``: the ``paper`` estimator at the onset, then refined during the movement
+  (`goalassist.refinement`: every 10 ms up to 200 ms after the onset a new PLS estimate from the
+  onset's features and the latest window's, fitted on the same training throws at the
+  ``paper`` latency); the weights follow each new estimate at a capped speed. A training set
+  too short for even the first update leaves it the ``paper`` estimator (``refinement``
+  None).
 - ``cautious``: the ``paper`` estimator (the same fit, the same estimates), whose blend
   weights are those of the lower end of its interval, ``y_lin - h``: the shortest goal the
   estimate does not rule out at one-sided 95 %. The nearer goal's policy is the safer one to
@@ -49,6 +55,7 @@ from .._validation import OutOfRangeWarning
 from ..assist import variant_maps
 from ..estimator import GoalEstimator
 from ..features import onset_features, select_latency
+from ..refinement import fit_refinement
 from .config import StudyConfig
 
 
@@ -74,7 +81,7 @@ def training_refusal(name: str, known: dict, cfg: StudyConfig) -> str | None:
 
 def variant_goals(name: str, cfg: StudyConfig) -> tuple:
     """The goals (m) whose throws variant `name` is trained on."""
-    return tuple(cfg.train_goals) if name in ("paper", "cautious") else tuple(cfg.known_goal_goals)
+    return tuple(cfg.train_goals) if name in ("paper", "cautious", "refined") else tuple(cfg.known_goal_goals)
 
 
 def _fit_linear(trials, cfg: StudyConfig, latency: float | None, folds: int):
@@ -101,7 +108,16 @@ def fit_variant(name: str, known: dict, cfg: StudyConfig) -> dict:
     y_lin = est.predict(X)
     slope, offset = np.polyfit(mu, y_lin, 1)
     maps = variant_maps(name, y_lin, y)
+    refinement = None
+    if name == "refined":
+        try:
+            refinement = fit_refinement(trials, latency, cfg.window_ms)
+        except ValueError:  # no training throw lasts to the first update: the onset estimate alone
+            refinement = None
+    # The refined variant's interval is its last model's (the estimate it ends at).
+    halfwidth = est.interval_halfwidth_ if refinement is None else float(refinement.halfwidth[-1])
     return {
+        "refinement": refinement,
         "name": name,
         "train_goals": goals,
         "latency_ms": float(latency),
@@ -114,7 +130,7 @@ def fit_variant(name: str, known: dict, cfg: StudyConfig) -> dict:
         "score_slope": float(slope),
         "score_offset": float(offset),
         **maps,
-        "interval_halfwidth": est.interval_halfwidth_,
+        "interval_halfwidth": halfwidth,
         "estimator": est,
     }
 
@@ -128,7 +144,7 @@ def unfitted(name: str, cfg: StudyConfig, reason: str) -> dict:
         "name": name, "train_goals": variant_goals(name, cfg), "latency_ms": nan, "window_ms": cfg.window_ms,
         "cv_latencies_ms": empty, "cv_rmse": empty, "cv_rmse_sd": empty, "coef": np.full(12, nan), "intercept": nan,
         "score_slope": nan, "score_offset": nan, "map_x": empty, "map_y": empty, "sigmoid_a": None, "sigmoid_b": None,
-        "interval_halfwidth": nan, "estimator": None, "refusal": reason,
+        "interval_halfwidth": nan, "estimator": None, "refinement": None, "refusal": reason,
     }
 
 

@@ -26,7 +26,9 @@ MARKERS = {"NR": "v", "NA": "s", "A": "o", "A5": "D", "A-known": "^", "A5-known"
 LABELS = CONDITION_LABELS
 #: Subjects drawn as panels at most (population runs show the first ones).
 MAX_PANELS = 6
-VARIANT_STYLE = {"paper": ("tab:blue", "o"), "train123": ("tab:orange", "s"), "monotone": ("tab:purple", "D"), "cautious": ("tab:cyan", "v")}
+VARIANT_STYLE = {"paper": ("tab:blue", "o"), "train123": ("tab:orange", "s"), "monotone": ("tab:purple", "D"), "cautious": ("tab:cyan", "v"), "refined": ("tab:red", "^")}
+#: One colour per test distance (the refinement figure).
+DISTANCE_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
 _STATE_ROWS = (("angle (rad)", (0, 1)), ("angular velocity (rad/s)", (2, 3)), ("PAM pressure (MPa)", (4, 5)))
 _JOINTS = ("shoulder", "elbow")
 
@@ -409,9 +411,37 @@ def all_figures(result: StudyResult) -> dict:
             "shoot_rate": plot_shoot_rate(result),
             "learning": plot_learning(result),
             "estimation": plot_estimation_population(estimation_population([result]), result.config.distances),
+            "refinement": plot_refinement(result),
         }
 
 
+
+
+def plot_refinement(result: StudyResult, ax=None) -> Figure:
+    """The refined goal estimate's error against time after the motion onset: per test
+    distance the RMSE over all subjects' A test throws (time 0 is the paper's onset estimate),
+    and as a dashed line the onset estimate's RMSE the paper keeps throughout."""
+    from .analysis import refinement_error
+
+    fig, a = _axes(ax, (1, 1), (7.2, 4.2))
+    a = np.atleast_1d(a).ravel()[0]
+    err = refinement_error(result)
+    if err is None:
+        a.text(0.5, 0.5, "no refined estimator was fitted", ha="center", va="center", transform=a.transAxes)
+    else:
+        t = np.asarray(err["times_ms"])
+        for (d, e), color in zip(err["distances"].items(), DISTANCE_COLORS):
+            rmse = np.asarray(e["rmse"], float)
+            a.plot(t, rmse, marker=".", color=color, linewidth=2, label=f"{d} m, refined")
+            a.axhline(rmse[0], color=color, linestyle="--", linewidth=1, alpha=0.7)
+        a.plot([], [], color="0.4", linestyle="--", linewidth=1, label="onset estimate (paper), kept")
+        a.set_xlim(t[0], t[-1])
+    a.set_ylim(bottom=0)
+    a.set_xlabel("time after the motion onset (ms)")
+    a.set_ylabel("RMSE of the goal estimate (m)")
+    a.grid(True, alpha=0.3)
+    a.legend(fontsize="small")
+    return _finish(fig, np.array([a]), ax is None, "Goal estimate refined during the movement (SIMULATED; A test throws, all subjects)", legend=False)
 
 
 def plot_estimation_population(population: dict, distances, ax=None) -> Figure:
@@ -452,4 +482,4 @@ def plot_estimation_population(population: dict, distances, ax=None) -> Figure:
     return _finish(fig, axes, ax is None, "Goal estimation per wearer (SIMULATED; thin: one wearer, grey: order not kept)", legend=False)
 
 
-__all__ = ["all_figures", "plot_blend_vs_optimal", "plot_estimation_population", "plot_goal_features", "plot_learning", "plot_mvc", "plot_policy_states", "plot_shoot_rate"]
+__all__ = ["all_figures", "plot_blend_vs_optimal", "plot_estimation_population", "plot_goal_features", "plot_learning", "plot_mvc", "plot_policy_states", "plot_refinement", "plot_shoot_rate"]

@@ -53,7 +53,7 @@ from ..wearer import CHANNELS
 from ..wearer.throw_run import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
-from .config import BANKS, ESTIMATORS, REFERENCE_MODE, StudyConfig, mode_condition
+from .config import BANKS, ESTIMATORS, REFERENCE_MODE, StudyConfig, arm_parts, mode_condition
 from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
 from .config import distance_key as _key
@@ -285,6 +285,12 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
         for name, f in prepared["fits"].items():
             X = _features_or_nan([[t for t, _, _ in row] for row in rows], f["latency_ms"], f["window_ms"])
             tests[name] = _linear_estimates(f, X)
+            r = f.get("refinement")
+            if r is not None:  # the estimate it ends at (the online one), and its path
+                est, score = tests[name]
+                final = np.array([[r.final(t, f["latency_ms"], f["window_ms"], e) for (t, _, _), e in zip(row, erow)] for row, erow in zip(rows, est)])
+                path = np.array([[r.predict(t, f["latency_ms"], f["window_ms"]) for t, _, _ in row] for row in rows])
+                tests[name] = (final, score, path)
         out["variant_tests"] = tests
     return out
 
@@ -300,17 +306,21 @@ def _online_controller(s: Setup, bank: str, fit: dict, mode: str = REFERENCE_MOD
         return assist_controller(s.banks[bank], goal, calibrated=s.wmaps[bank] if s.wmaps[bank] is not None else WeightMap.sigmoid(1.0, 0.0), mode=mode)
     if s.wmaps[bank] is None or not np.isfinite(fit["intercept"]):
         return ZeroPressure()
-    return assist_controller(s.banks[bank], (fit["coef"], fit["intercept"]), fit, calibrated=s.wmaps[bank], mode=mode, latency_ms=fit["latency_ms"], window_ms=fit["window_ms"])
+    return assist_controller(s.banks[bank], (fit["coef"], fit["intercept"]), fit, calibrated=s.wmaps[bank], mode=mode, latency_ms=fit["latency_ms"], window_ms=fit["window_ms"],
+                             refinement=fit.get("refinement"))
 
 
-def mode_task(index: int, seed: int, config: StudyConfig, mode: str, prepared: dict) -> ConditionTrials:
-    """Stage 2 of one subject and assist mode: the test block on bank A with the online
-    estimate and the controller in `mode`, from the post-familiarisation snapshot."""
+def mode_task(index: int, seed: int, config: StudyConfig, arm: str, prepared: dict) -> ConditionTrials:
+    """Stage 2 of one subject and assist arm (a mode, with its own estimator variant or the
+    study's, `arm_parts`): the test block on bank A with the online estimate and the
+    controller in that mode, from the post-familiarisation snapshot."""
     s = Setup(index, seed, config)
     s.restore(prepared["snapshot"])
-    condition = mode_condition(mode)
+    condition = mode_condition(arm)
+    mode, estimator = arm_parts(arm)
+    fit = prepared["fits"][estimator or config.estimator]
     # The distances in condition A's order: the same wearer, draws and learning path as A.
-    rows = s.block(config.distances, condition=condition, order_of="A", assist=_online_controller(s, "A", prepared["fits"][config.estimator], mode))
+    rows = s.block(config.distances, condition=condition, order_of="A", assist=_online_controller(s, "A", fit, mode))
     return record(condition, config.distances, rows, s.wearer.plant)
 
 
@@ -378,8 +388,10 @@ def _assemble(cfg, i, seed, prep, pol, banks, modes) -> SubjectResult:
     tests = banks["A"]["variant_tests"]
     variants = {}
     for name, f in prep["fits"].items():
-        est, score = tests[name]
-        variants[name] = VariantFit(**{k: f[k] for k in VariantFit.__dataclass_fields__ if k in f}, test_estimate=est, test_score=score)
+        est, score, *refined = tests[name]
+        r = f.get("refinement")
+        extra = {"refine_times_ms": r.times_ms, "refine_estimate": refined[0]} if r is not None else {}
+        variants[name] = VariantFit(**{k: f[k] for k in VariantFit.__dataclass_fields__ if k in f}, test_estimate=est, test_score=score, **extra)
     goals, hmean, hrmse = prep["holdout"]
     estimation = Estimation(
         selected=cfg.estimator,

@@ -23,6 +23,7 @@ from .report_sections import (
     _estimation_section,
     _findings_section,
     _modes_section,
+    _refinement_section,
     _mvc_section,
     _population_estimation_section,
     _predictions_section,
@@ -45,6 +46,7 @@ FIGURES = {
     "shoot_rate": "shoot_rate.png",
     "learning": "learning_curves.png",
     "estimation": "estimation_per_wearer.png",
+    "refinement": "estimate_refinement.png",
 }
 #: Subjects above which the per-subject tables are left out (population runs).
 PER_SUBJECT_LIMIT = figures.PER_SUBJECT_LIMIT
@@ -242,6 +244,7 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
     from .analysis import estimation_population
 
     _population_estimation_section(L, estimation_population([result]), cfg, FIGURES["estimation"])
+    _refinement_section(L, st, FIGURES["refinement"])
 
     # --- EMG
     _mvc_section(L, result, st, per_subject)
@@ -271,6 +274,8 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
         "subjects: pooled, each subject a thin line, the median and interquartile range by throw).",
         "estimation": "Goal estimation per wearer: each wearer's mean estimate of its A test throws per estimator variant "
         "(grey: the goals' order not kept) and the median over wearers.",
+        "refinement": "The refined goal estimate's RMSE against time after the motion onset, per distance, over every subject's "
+        "A test throws (dashed: the onset estimate, which the paper keeps).",
     }
     for name, file in FIGURES.items():
         add(captions[name])

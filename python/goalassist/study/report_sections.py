@@ -134,6 +134,27 @@ def _population_estimation_section(L, population, cfg, figure: str) -> None:
     L.extend(_table(["variant", "half-width h (m)", "unbounded", "coverage, trained goals", "coverage, untrained goals"], rows))
 
 
+def _refinement_section(L, st, figure: str) -> None:
+    """The refined estimator's error against time after the onset (when it was fitted)."""
+    err = st.get("refinement")
+    if err is None:
+        return
+    add = L.append
+    t = err["times_ms"]
+    shown = [i for i, x in enumerate(t) if x in (0.0, 50.0, 100.0, 150.0, 200.0) or i == len(t) - 1]
+    shown = list(dict.fromkeys(shown))
+    add("## Goal estimate refined during the movement")
+    add("")
+    add("The `refined` estimator starts from the paper's onset estimate and re-estimates the goal every 10 ms after the onset "
+        "from the onset's features and the latest 30 ms window (a PLS map per update, fitted on the same training throws). "
+        "RMSE (m) of the estimate over every subject's A test throws, by time after the onset (the throws still in flight "
+        f"in brackets); `{figure}`. Whether the controller uses it is the run's `--estimator` (or an arm `lbc-clock/refined`, "
+        "paired with A in the assist-mode table).")
+    add("")
+    rows = [[f"{d} m"] + [f"{_f(e['rmse'][i])} ({e['throws'][i]})" for i in shown] for d, e in err["distances"].items()]
+    L.extend(_table(["distance"] + [f"{t[i]:g} ms" for i in shown], rows))
+
+
 def _predictions_section(L, result) -> None:
     """The predictions as written before the first result, then their check, whatever it shows."""
     from .predictions import PREDICTIONS, check

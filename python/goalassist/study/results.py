@@ -108,7 +108,8 @@ class VariantFit:
         Bank A's weight of the far policy, ``1 / (1 + exp(-(a y_lin + b)))`` (the paper's
         variant only), fitted by L2-penalised logistic regression on the training throws.
     test_estimate : ndarray, shape (D, n)
-        The variant's goal estimate (m) of each A test throw, from that throw's features.
+        The variant's goal estimate (m) of each A test throw, from that throw's features
+        (``refined``: the last estimate it makes on the throw, the one its controller ends at).
     train_score, test_score : ndarray
         PLS score ``mu`` of the goal-known throws (rows `known_goal_goals`) and of the A
         test throws (rows test distances).
@@ -119,6 +120,12 @@ class VariantFit:
         Half-width ``h`` (m) of the estimate's 90 % interval ``estimate +/- h`` (split
         conformal on the CV residuals of the linear estimate); ``inf`` when the training
         throws are too few for 90 %, NaN when untrained.
+    refine_times_ms : ndarray, shape (J,)
+        The ``refined`` variant only (empty otherwise): when its models fall due after the
+        motion onset (`goalassist.refinement`).
+    refine_estimate : ndarray, shape (D, n, J)
+        Its refined estimates (m) of each A test throw at those times, from the recorded
+        throw (what the online controller makes on it); NaN once the throw has ended.
     """
 
     name: str
@@ -141,6 +148,8 @@ class VariantFit:
     test_score: np.ndarray
     refusal: str | None = None
     interval_halfwidth: float = float("nan")
+    refine_times_ms: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    refine_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
 
     def goal(self, y_lin) -> np.ndarray:
         """The variant's goal estimate (m) from the linear PLS estimate."""
