@@ -324,6 +324,9 @@ def _analyse(result) -> dict:
     }
     if result.config.extra_modes():
         out["assist_modes"] = assist_modes(result)
+    sets = feature_set_comparison([result])
+    if sets is not None:
+        out["feature_sets"] = sets
     refined = refinement_error(result)
     if refined is not None:
         out["refinement"] = refined
@@ -358,6 +361,50 @@ def refinement_error(result) -> dict | None:
         n = np.isfinite(err).sum(axis=0)
         out[_key(d)] = {"rmse": [float(np.sqrt(np.nanmean(e))) if k else float("nan") for e, k in zip(err.T, n)], "throws": [int(k) for k in n]}
     return {"times_ms": [0.0] + [float(t) for t in times], "distances": out}
+
+
+def _median_iqr(x) -> dict | None:
+    x = np.asarray([np.nan if v is None else v for v in x], float)
+    x = x[np.isfinite(x)]
+    return {"median": float(np.median(x)), "q1": float(np.percentile(x, 25)), "q3": float(np.percentile(x, 75))} if x.size else None
+
+
+def feature_set_comparison(results) -> dict | None:
+    """The feature sets beyond the paper's (`goalassist.study.feature_sets`) against the
+    paper's, on the same wearers of every study in `results`: per set the median (IQR) over
+    wearers of the grouped-CV RMSE on the training throws and of the RMSE on the A test throws
+    per distance; and, paired by wearer against ``paper``, in how many wearers the set's CV
+    RMSE is lower, the median difference and the Wilcoxon signed-rank p with Holm's
+    correction over the sets. A set "helps" when it is lower with Holm p < 0.05. None when no
+    wearer has the comparison."""
+    from scipy.stats import wilcoxon
+
+    wearers = [s.estimation.feature_sets for r in results for s in r.subjects if s.estimation.feature_sets]
+    if not wearers:
+        return None
+    distances = results[0].config.distances
+    val = lambda x: np.nan if x is None else float(x)  # noqa: E731
+    paper = np.array([val(w["paper"]["cv_rmse"]) for w in wearers])
+    out, pvalues = {}, []
+    for name in wearers[0]:
+        cv = np.array([val(w[name]["cv_rmse"]) for w in wearers])
+        test = np.array([[val(x) for x in w[name]["test_rmse"]] for w in wearers])
+        entry = {"wearers": int(np.isfinite(cv).sum()), "cv_rmse": _median_iqr(cv),
+                 "test_rmse": {_key(d): _median_iqr(test[:, j]) for j, d in enumerate(distances)}}
+        if name != "paper":
+            ok = np.isfinite(cv) & np.isfinite(paper)
+            diff = cv[ok] - paper[ok]
+            p = float(wilcoxon(diff).pvalue) if ok.sum() >= 2 and np.any(diff != 0) else float("nan")
+            entry.update(lower=int((diff < 0).sum()), paired=int(ok.sum()), median_difference=float(np.median(diff)) if diff.size else float("nan"), wilcoxon_p=p)
+            pvalues.append((name, p))
+        out[name] = entry
+    finite = [(n, p) for n, p in pvalues if np.isfinite(p)]
+    adjusted = dict(zip([n for n, _ in finite], stats.holm([p for _, p in finite]))) if finite else {}
+    for name, _ in pvalues:
+        e = out[name]
+        e["wilcoxon_p_holm"] = float(adjusted.get(name, np.nan))
+        e["helps"] = bool(e["median_difference"] < 0 and e["wilcoxon_p_holm"] < 0.05)
+    return out
 
 
 def estimation_population(results) -> dict:

@@ -54,7 +54,8 @@ from ..wearer.throw_run import _NA, _NQ
 from ..throw import ball_flight
 from . import engine
 from .config import BANKS, ESTIMATORS, REFERENCE_MODE, StudyConfig, arm_parts, mode_condition
-from .estimation import features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
+from .estimation import cv_folds, features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
+from .feature_sets import fit_feature_sets, test_feature_sets
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
 from .config import distance_key as _key
 from .results import BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
@@ -235,6 +236,8 @@ def prepare_task(index: int, seed: int, config: StudyConfig) -> dict:
     for f in fits.values():
         f["train_score"] = _linear_estimates(f, _features_or_nan(trials_known, f["latency_ms"], win))[1]
         del f["estimator"]
+    paper_trials = [t for g in cfg.train_goals for t in known[g]]
+    feature_sets = fit_feature_sets(paper_trials, lat, win, cv_folds(known, cfg.train_goals, cfg)) if refusals["paper"] is None else {}
     fallbacks = {} if refusals[cfg.estimator] is None else {f"estimator {cfg.estimator}": "the goal estimator cannot be trained: " + refusals[cfg.estimator]}
     return {
         "nr": record("NR", cfg.distances, nr),
@@ -244,6 +247,7 @@ def prepare_task(index: int, seed: int, config: StudyConfig) -> dict:
         "features_na": f_na,
         "holdout": (tuple(known_goals), hold_mean, hold_rmse),
         "fits": fits,
+        "feature_sets": feature_sets,
         "snapshot": snapshot,
         "learning": {**learning, "false_starts_in_training": np.array([false_starts], dtype=float)},
         "parameters": wearer_parameters(s.wearer),
@@ -292,6 +296,8 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
                 path = np.array([[r.predict(t, f["latency_ms"], f["window_ms"]) for t, _, _ in row] for row in rows])
                 tests[name] = (final, score, path)
         out["variant_tests"] = tests
+        paper = prepared["fits"]["paper"]
+        out["feature_sets"] = test_feature_sets(prepared["feature_sets"], [[t for t, _, _ in row] for row in rows], paper["latency_ms"], paper["window_ms"])
     return out
 
 
@@ -393,7 +399,9 @@ def _assemble(cfg, i, seed, prep, pol, banks, modes) -> SubjectResult:
         extra = {"refine_times_ms": r.times_ms, "refine_estimate": refined[0]} if r is not None else {}
         variants[name] = VariantFit(**{k: f[k] for k in VariantFit.__dataclass_fields__ if k in f}, test_estimate=est, test_score=score, **extra)
     goals, hmean, hrmse = prep["holdout"]
+    feature_sets = {name: {"cv_rmse": f["cv_rmse"], "n_train": f["n_train"], "test_rmse": banks["A"]["feature_sets"][name]} for name, f in prep["feature_sets"].items()}
     estimation = Estimation(
+        feature_sets=feature_sets,
         selected=cfg.estimator,
         variants=variants,
         training=prep["training"],

@@ -21,6 +21,7 @@ from .config import ALL_CONDITIONS, BANKS, CONDITION_LABELS
 from .markdown import _f, _p, _pct, _plural, _pooled_cell, _rate, _table
 from .report_sections import (
     _estimation_section,
+    _feature_sets_section,
     _findings_section,
     _modes_section,
     _refinement_section,
@@ -244,6 +245,7 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
     from .analysis import estimation_population
 
     _population_estimation_section(L, estimation_population([result]), cfg, FIGURES["estimation"])
+    _feature_sets_section(L, st)
     _refinement_section(L, st, FIGURES["refinement"])
 
     # --- EMG

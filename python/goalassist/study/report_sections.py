@@ -134,6 +134,28 @@ def _population_estimation_section(L, population, cfg, figure: str) -> None:
     L.extend(_table(["variant", "half-width h (m)", "unbounded", "coverage, trained goals", "coverage, untrained goals"], rows))
 
 
+def _feature_sets_section(L, st) -> None:
+    """The feature sets beyond the paper's against it, paired by wearer."""
+    sets = st.get("feature_sets")
+    if not sets:
+        return
+    add = L.append
+    dkeys = list(next(iter(sets.values()))["test_rmse"])
+    add("## Features beyond the paper's")
+    add("")
+    add("Each set fitted like the paper's estimator (PLS, one direction) on the same training throws at the paper's latency "
+        "(only throws with every window enter): grouped K-fold CV RMSE (m; K = 5, fewer with fewer blocks) and, fitted on all, the RMSE on the A test throws, "
+        "median (IQR) over wearers; against `paper` paired by wearer: wearers with a lower CV RMSE, the median difference, "
+        "Wilcoxon signed-rank p after Holm over the sets. A set is kept (\"helps\") only if it is lower with Holm p < 0.05.")
+    add("")
+    rows = []
+    for name, e in sets.items():
+        vs = "reference" if name == "paper" else f"{e['lower']} / {e['paired']}, {_f(e['median_difference'], '+.3f')}, p {_p(e['wilcoxon_p_holm'])}"
+        verdict = "" if name == "paper" else ("helps: keep" if e["helps"] else "does not help: drop")
+        rows.append([name, _iqr(e["cv_rmse"])] + [_iqr(e["test_rmse"][d]) for d in dkeys] + [vs, verdict])
+    L.extend(_table(["feature set", "CV RMSE (m)"] + [f"test RMSE {d} m" for d in dkeys] + ["lower than paper, median diff., Holm p", "verdict"], rows))
+
+
 def _refinement_section(L, st, figure: str) -> None:
     """The refined estimator's error against time after the onset (when it was fitted)."""
     err = st.get("refinement")

@@ -178,6 +178,11 @@ class Estimation:
         Each goal held out in turn (hold-one-goal-out; linear PLS on the others).
     holdout_mean, holdout_rmse : ndarray, shape (G,)
         Mean estimate (m) and RMSE (m) on the held-out goal's throws.
+    feature_sets : dict of str to dict
+        The feature sets beyond the paper's (`goalassist.study.feature_sets`), each
+        ``{"cv_rmse", "n_train", "test_rmse"}``: grouped-CV RMSE (m) on the paper's training
+        throws at its latency, the throws that had every window, and the RMSE on the A test
+        throws per distance. Empty when the paper's estimator could not be trained.
     """
 
     selected: str
@@ -188,6 +193,7 @@ class Estimation:
     holdout_goal: tuple
     holdout_mean: np.ndarray
     holdout_rmse: np.ndarray
+    feature_sets: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
