@@ -29,6 +29,14 @@ pub fn controller_in(mode: &str) -> AssistController {
     controller().with_mode(mode).expect("valid mode")
 }
 
+/// [`controller`] refining its estimate every 10 ms for 200 ms (20 models, the study's
+/// refinement), the weights' speed capped at the default.
+pub fn refining_controller() -> AssistController {
+    let model = lbc::RefinedModel { onset: SVector::repeat(0.5), recent: SVector::<f64, 12>::from_fn(|i, _| if i < 8 { 1.5 } else { 0.1 }), intercept: 0.8 };
+    let r = lbc::Refinement::new(vec![model; 20], lbc::refinement::DEFAULT_EVERY_MS, lbc::refinement::DEFAULT_MAX_RATE).expect("valid refinement");
+    controller().with_refinement(r).expect("a blending mode")
+}
+
 /// A measurement at rest (`moving = false`) or just past the onset.
 pub fn measurement(moving: bool) -> Measurement {
     Measurement {

@@ -1,10 +1,11 @@
 //! One control tick: an LBC blend of two ArmPam policies, and a full `AssistController::tick`
-//! in each assist mode (lbc-clock, lbc-phase, transparent, emg-proportional)
+//! in each assist mode (lbc-clock, lbc-phase, transparent, emg-proportional) and in lbc-clock
+//! with the goal estimate refined during the movement
 //! (criterion reports the median; p99.9 comes from `tick_latency`). The arm is held at the
 //! start, so lbc-phase aligns every knot each tick: its worst case.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use goalassist_benches::{controller_in, measurement, throw_bank};
+use goalassist_benches::{controller_in, measurement, refining_controller, throw_bank};
 use nalgebra::SVector;
 use std::hint::black_box;
 
@@ -23,8 +24,10 @@ fn bench(c: &mut Criterion) {
 
     // Controller in its assisting phase (onset detected, blending every tick), one bench per
     // assist mode: the rest ticks that lead up to each onset are run outside the timed part.
-    for (name, mode) in [("controller_tick", "lbc-clock"), ("controller_tick_lbc_phase", "lbc-phase"), ("controller_tick_transparent", "transparent"), ("controller_tick_emg_proportional", "emg-proportional")] {
-        let mut ctrl = controller_in(mode);
+    // And lbc-clock refining its goal estimate (a 30-sample window mean every 10 ticks, the
+    // weights moved every tick).
+    for (name, mode) in [("controller_tick", "lbc-clock"), ("controller_tick_lbc_phase", "lbc-phase"), ("controller_tick_transparent", "transparent"), ("controller_tick_emg_proportional", "emg-proportional"), ("controller_tick_refined", "refined")] {
+        let mut ctrl = if mode == "refined" { refining_controller() } else { controller_in(mode) };
         let (rest, moving) = (measurement(false), measurement(true));
         c.bench_function(name, |b| {
             b.iter_custom(|iters| {

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from goalassist.study import StudyConfig, StudyResult, run_study, write_report
-from goalassist.study.config import ASSIST_MODES, mode_condition
+from goalassist.study.config import ASSIST_MODES, arm_parts, mode_condition
 
-MODES = ("lbc-clock", "lbc-phase", "transparent", "emg-proportional")
+MODES = ("lbc-clock", "lbc-phase", "transparent", "emg-proportional", "lbc-clock/refined")
 EXTRA = MODES[1:]
 
 
@@ -25,10 +25,12 @@ def test_assist_is_validated_and_left_out_of_the_default_config():
     assert cfg.assist == ("lbc-phase",) and cfg.extra_modes() == ("lbc-phase",)
     assert StudyConfig.from_dict(cfg.to_dict(), jobs=cfg.jobs) == cfg
     assert StudyConfig(assist=MODES).extra_modes() == EXTRA
-    for bad in ((), ("lbc-clock", "lbc-clock"), ("emg",)):
+    for bad in ((), ("lbc-clock", "lbc-clock"), ("emg",), ("lbc-clock/bogus",), ("emg/paper",)):
         with pytest.raises(ValueError, match="^assist must be distinct modes among"):
             StudyConfig(assist=bad)
     assert [mode_condition(m) for m in ASSIST_MODES] == ["A", "A:lbc-phase", "A:transparent", "A:emg-proportional"]
+    assert arm_parts("lbc-clock/refined") == ("lbc-clock", "refined") and arm_parts("lbc-phase") == ("lbc-phase", None)
+    assert mode_condition("lbc-clock/refined") == "A:lbc-clock/refined"
 
 
 def test_every_mode_is_its_own_condition_with_one_entry_in_results_and_report(modes_study, tmp_path):
@@ -44,7 +46,7 @@ def test_every_mode_is_its_own_condition_with_one_entry_in_results_and_report(mo
     # what the vented robot of NA shows.
     assert np.all(s.condition("A:emg-proportional").peak_pressure.max(axis=-1) > s.condition("NA").peak_pressure.max() + 0.05)
     entries = modes_study.stats()["assist_modes"]
-    assert [e["mode"] for e in entries] == list(MODES) and [e["reference"] for e in entries] == [True, False, False, False]
+    assert [e["mode"] for e in entries] == list(MODES) and [e["reference"] for e in entries] == [True] + [False] * len(EXTRA)
     ref = modes_study.stats()["shoot_rate"]["A"]["pooled"]
     assert [entries[0]["shoot_rate"][f"{d:g}"]["pooled"] for d in (1.0, 2.0, 3.0)] == ref
     for e in entries:
@@ -103,3 +105,28 @@ def test_joint_work_is_the_integral_of_torque_times_speed():
     tau = [pams[j].torque(p[0, j], q[0, j])[0] + pams[j].friction(p[0, j], qd[0, j])[0] for j in (0, 1)]
     assert tau[0] > 0.1  # the PAM pulls at 0.4 MPa
     assert joint_work(t, span, plant)[0] == pytest.approx((tau[0] * 0.5 + tau[1] * -0.25) * 0.5, rel=1e-9)
+
+
+def test_the_refined_arm_refines_and_the_report_shows_its_error_and_the_feature_sets(modes_study, tmp_path):
+    s = modes_study.subjects[0]
+    a, refined = s.condition("A"), s.condition("A:lbc-clock/refined")
+    # The same throws' draws, the estimate made at the onset the same (the paper's fit), then refined.
+    v = s.estimation.variants["refined"]
+    assert v.refine_times_ms.size > 0 and v.refine_estimate.shape == (3, 2, v.refine_times_ms.size)
+    assert np.isfinite(refined.goal_estimate).any() and not np.allclose(refined.goal_estimate, a.goal_estimate, equal_nan=True)
+    st = modes_study.stats()
+    err = st["refinement"]
+    assert err["times_ms"][0] == 0.0 and err["times_ms"][1:] == list(v.refine_times_ms)
+    paper = s.estimation.variants["paper"].test_estimate
+    for j, d in enumerate((1.0, 2.0, 3.0)):
+        e = err["distances"][f"{d:g}"]
+        ok = np.isfinite(paper[j])
+        assert e["rmse"][0] == pytest.approx(float(np.sqrt(np.mean((paper[j][ok] - d) ** 2))), rel=1e-12)
+        assert e["throws"][0] == ok.sum()
+    sets = st["feature_sets"]
+    assert list(sets) == ["paper", "windows", "slopes", "onset-time"]
+    assert s.estimation.feature_sets["paper"]["n_train"] > 0 and np.isfinite(sets["paper"]["cv_rmse"]["median"])
+    write_report(modes_study, tmp_path, banks=False, results=True)
+    report = (tmp_path / "report.md").read_text()
+    assert "## Goal estimate refined during the movement" in report and "## Features beyond the paper's" in report
+    assert (tmp_path / "estimate_refinement.png").stat().st_size > 10_000

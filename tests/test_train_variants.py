@@ -28,7 +28,7 @@ def train(trials_file, tmp_path, variant):
 def test_each_variant_trains_on_its_goals_and_saves_its_map(trials_file, tmp_path, capsys):
     trials = [t for t in ga.load_trials(trials_file) if not np.isnan(t.goal)]
     calibrated = ga.WeightMap.monotone([1.0, 3.0], [0.0, 1.0], 2)
-    for variant, goals in (("paper", [1.0, 3.0]), ("train123", [1.0, 2.0, 3.0]), ("monotone", [1.0, 2.0, 3.0]), ("cautious", [1.0, 3.0])):
+    for variant, goals in (("paper", [1.0, 3.0]), ("train123", [1.0, 2.0, 3.0]), ("monotone", [1.0, 2.0, 3.0]), ("cautious", [1.0, 3.0]), ("refined", [1.0, 3.0])):
         est = train(trials_file, tmp_path, variant)
         ctx = est.context_
         assert ctx["variant"] == variant and ctx["goals"] == goals
@@ -40,7 +40,20 @@ def test_each_variant_trains_on_its_goals_and_saves_its_map(trials_file, tmp_pat
         assert fit["interval_halfwidth"] == est.interval_halfwidth_
         assert fit["sigmoid_a"] == maps["sigmoid_a"] and np.array_equal(fit["map_x"], maps["map_x"]) and np.array_equal(fit["map_y"], maps["map_y"])
         wm = weight_map(fit, calibrated)
-        if variant == "paper":
+        if variant == "refined":  # the paper's estimate and sigmoid, and the refinement the study fits
+            expected = ga.fit_refinement([t for t in trials if t.goal in goals], 80, 30)
+            np.testing.assert_allclose(fit["refinement"].coef, expected.coef, atol=1e-12)
+            np.testing.assert_allclose(fit["refinement"].intercept, expected.intercept, atol=1e-12)
+            assert fit["refinement"].every_ms == 10.0 and wm.kind == "sigmoid"
+            # What `goalassist run` builds from the file refines during a throw.
+            s = ga.Subject()
+            bank = ga.BlendedPolicy([ga.plan_throw(s, ga.ThrowTask(distance=d)) for d in (1.0, 3.0)])
+            ctrl = ga.assist_controller(bank, est.to_linear(), fit, latency_ms=80, window_ms=30, refinement=fit["refinement"])
+            SimulatedSubject(seed=0).throw(3.0, 0, session=9, assist=ctrl)
+            assert ctrl.refinements_applied >= 15
+        else:
+            assert fit["refinement"] is None
+        if variant in ("paper", "refined"):
             assert fit["sigmoid_a"] > 0 and wm.kind == "sigmoid"
             z = fit["sigmoid_a"] * 2.0 + fit["sigmoid_b"]
             assert wm(2.0)[1] == pytest.approx(1 / (1 + np.exp(-z)), rel=1e-12)
@@ -64,4 +77,4 @@ def test_an_old_file_is_train123_and_a_bad_name_is_refused(trials_file, tmp_path
     fit = estimator_variant(est)
     assert fit["name"] == "train123" and fit["map_x"].size == 0 and fit["sigmoid_a"] is None
     with pytest.raises(SystemExit):
-        main(["train", "--trials", str(trials_file), "--out", str(tmp_path / "x.npz"), "--estimator", "refined"])
+        main(["train", "--trials", str(trials_file), "--out", str(tmp_path / "x.npz"), "--estimator", "bogus"])

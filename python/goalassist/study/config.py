@@ -248,8 +248,11 @@ class StudyConfig:
         modes = (self.assist,) if isinstance(self.assist, str) else tuple(self.assist)
         if not modes or len(set(modes)) != len(modes):
             raise ValueError(f"assist must be distinct modes among {ASSIST_MODES}, got {self.assist!r}")
-        for m in modes:
-            arm_parts(m)
+        try:
+            for m in modes:
+                arm_parts(m)
+        except ValueError:
+            raise ValueError(f"assist must be distinct modes among {ASSIST_MODES} (or MODE/ESTIMATOR, the estimator among {ESTIMATORS}), got {self.assist!r}") from None
         put("assist", modes)
         spec = RobotSpec(error=self.robot_error, burden=self.robot_burden, overrides=self.robot)  # validates all three
         put("robot_error", spec.error)

@@ -86,7 +86,7 @@ def fit_feature_sets(train, latency_ms: float, window_ms: float, n_splits: int) 
     return out
 
 
-def test_feature_sets(fitted: dict, tests, latency_ms: float, window_ms: float) -> dict:
+def score_feature_sets(fitted: dict, tests, latency_ms: float, window_ms: float) -> dict:
     """Each fitted set's RMSE (m) on the throws of each row of `tests` (A test throws per
     distance): ``{set: [per distance]}``, NaN where it was not fitted or no throw has its
     windows."""
@@ -106,4 +106,4 @@ def test_feature_sets(fitted: dict, tests, latency_ms: float, window_ms: float) 
     return out
 
 
-__all__ = ["FEATURE_SETS", "fit_feature_sets", "set_features", "test_feature_sets"]
+__all__ = ["FEATURE_SETS", "fit_feature_sets", "set_features", "score_feature_sets"]

@@ -55,7 +55,7 @@ from ..throw import ball_flight
 from . import engine
 from .config import BANKS, ESTIMATORS, REFERENCE_MODE, StudyConfig, arm_parts, mode_condition
 from .estimation import cv_folds, features, fit_variant, has_feature_window, holdout, training_refusal, unfitted, variant_goal
-from .feature_sets import fit_feature_sets, test_feature_sets
+from .feature_sets import fit_feature_sets, score_feature_sets
 from .protocol import KNOWN_SESSION, TRAIN_SESSION, Setup, ZeroPressure, learning_log, subject_seeds, wearer_parameters
 from .config import distance_key as _key
 from .results import BankResult, ConditionTrials, Estimation, ReleaseError, StudyResult, SubjectResult, VariantFit
@@ -297,7 +297,7 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
                 tests[name] = (final, score, path)
         out["variant_tests"] = tests
         paper = prepared["fits"]["paper"]
-        out["feature_sets"] = test_feature_sets(prepared["feature_sets"], [[t for t, _, _ in row] for row in rows], paper["latency_ms"], paper["window_ms"])
+        out["feature_sets"] = score_feature_sets(prepared["feature_sets"], [[t for t, _, _ in row] for row in rows], paper["latency_ms"], paper["window_ms"])
     return out
 
 
