@@ -17,8 +17,10 @@ SEED = 0
 LATENCY_MS, WINDOW_MS = 80.0, 30.0
 
 
-def make_bank_and_estimator(folder):
-    """A 1 m + 3 m bank for the wearer's body and an estimator trained offline on its throws."""
+def make_bank_and_estimator(folder, refined: bool = False):
+    """A 1 m + 3 m bank for the wearer's body and an estimator trained offline on its throws
+    (`refined`: with the refinement during the movement, as ``goalassist train --estimator
+    refined`` saves it)."""
     w = SimulatedSubject(seed=SEED)
     bank = ga.BlendedPolicy([ga.plan_throw(w.body, ga.ThrowTask(distance=d)) for d in (1.0, 3.0)])
     bank_path = os.path.join(folder, "bank.gab")
@@ -26,8 +28,9 @@ def make_bank_and_estimator(folder):
     train = [w.throw(d, k, session=7) for d in (1.0, 3.0) for k in range(4)]
     X, y = ga.onset_features(train, LATENCY_MS, WINDOW_MS)
     est = ga.GoalEstimator().fit(X, y)
-    est_path = os.path.join(folder, "est.npz")
-    est.save(est_path, latency_ms=LATENCY_MS, window_ms=WINDOW_MS, emg_max=w.emg_max.tolist())
+    est_path = os.path.join(folder, "est-refined.npz" if refined else "est.npz")
+    extra = {"variant": "refined", "refinement": ga.fit_refinement(train, LATENCY_MS, WINDOW_MS).to_dict()} if refined else {}
+    est.save(est_path, latency_ms=LATENCY_MS, window_ms=WINDOW_MS, emg_max=w.emg_max.tolist(), **extra)
     return bank_path, est_path
 
 

@@ -88,6 +88,28 @@ def test_two_processes_assist_record_and_match_the_offline_estimate(files, tmp_p
     np.testing.assert_allclose(re.predict(X), ga.GoalEstimator().fit(X, y).predict(X), atol=1e-12)
 
 
+def test_a_refined_estimator_refines_online_as_it_does_offline(tmp_path):
+    """`goalassist run` with a refined estimator file: the goal estimates the loop logged tick
+    by tick are the onset's and then each refinement's, equal to `Refinement.predict` on the
+    recording."""
+    bank, est_path = make_bank_and_estimator(tmp_path, refined=True)
+    sw, run = session(str(tmp_path), bank, est_path, wearer_args=["--distances", "3", "--throws", "1"], run_args=["--timeout-ms", LOADED_TIMEOUT_MS])
+    assert sw.wait() == 0, sw.text
+    assert run.wait() == 0, run.text
+    rec = load_recording(tmp_path / "rec.h5")
+    (trial,) = rec.trials()
+    est = ga.GoalEstimator.load(est_path)
+    refinement = ga.Refinement.from_dict(est.context_["refinement"])
+    c = rec.commands
+    logged = c["goal_estimate"][np.isfinite(c["goal_estimate"]) & (c["robot_index"] >= 0)]
+    made = [logged[0]] + [y for a, y in zip(logged[:-1], logged[1:]) if y != a]
+    offline = refinement.predict(trial, LATENCY_MS, WINDOW_MS)
+    offline = [est.predict(ga.onset_features([trial], LATENCY_MS, WINDOW_MS)[0])[0]] + list(offline[np.isfinite(offline)])
+    assert len(made) >= 15, f"{len(made) - 1} refinements logged"
+    assert len(made) == len(offline), (len(made), len(offline))
+    np.testing.assert_allclose(made, offline, atol=1e-9)
+
+
 def test_late_emg_is_filled_in_and_the_estimate_stays_exact(files, tmp_path):
     """EMG held back 6 ms behind the robot state (as an amplifier that sends in blocks): the
     loop ticks on without waiting for it and fills each tick's envelope in when it arrives,
