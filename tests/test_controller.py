@@ -191,3 +191,42 @@ _CTRL: dict = {}
 @pytest.fixture(autouse=True, scope="module")
 def _controller_for_hypothesis(bank, wmap):
     _CTRL["c"] = make(bank, wmap, coef=np.linspace(-1, 1, 12), intercept=2.0)
+
+
+def _refining(bank, wmap, coef, intercept, every_ms=10.0, rate=5.0):
+    return ga.AssistController(bank, goal_model=(np.linspace(-1, 1, 12), 2.0), weights=wmap, latency_ms=80, window_ms=30,
+                               refinement=(coef, intercept, every_ms, rate))
+
+
+def test_a_bad_refinement_is_refused_by_name(bank, wmap):
+    good = (np.zeros((3, 24)), np.full(3, 2.0))
+    for bad, name in (((np.zeros((3, 12)), good[1]), "refinement coef"), ((good[0], np.zeros(4)), "refinement intercept"),
+                      ((np.full((3, 24), np.nan), good[1]), "refinement")):
+        with pytest.raises(ValueError, match=name):
+            _refining(bank, wmap, *bad)
+    with pytest.raises(ValueError, match="refine_every_ms"):
+        _refining(bank, wmap, *good, every_ms=0.0)
+    with pytest.raises(ValueError, match="max_weight_rate"):
+        _refining(bank, wmap, *good, rate=np.inf)
+    with pytest.raises(ValueError, match="refinement"):
+        ga.AssistController(bank, goal_model=(np.zeros(12), 2.0), weights=wmap, mode="emg-proportional", refinement=(*good, 10.0, 5.0))
+
+
+@settings(max_examples=60, deadline=None)
+@given(scale=st.sampled_from([0.0, 1.0, 1e6, 1e300]), ticks=st.lists(st.tuples(wild, st.lists(wild, min_size=14, max_size=14)), min_size=1, max_size=60))
+def test_a_refining_controller_keeps_every_command_inside_the_limits(scale, ticks):
+    c = _CTRL["refining"]
+    c.reset()
+    # Lead it into the assistance, then anything: the refined estimates may be huge.
+    for j in range(120):
+        c.tick(j * 1e-3, REST["emg"], REST["q"], np.array([0.5 if j >= 115 else 0.0, 0.0]), REST["pressure"])
+    for t, m in ticks:
+        with np.errstate(all="ignore"):  # inf * 0 is NaN: one more bad input
+            m = np.array(m) * scale
+        u = c.tick(0.12 + abs(t) if np.isfinite(t) else t, m[:8], m[8:10], m[10:12], m[12:14])
+        assert u.shape == (2,) and np.all(np.isfinite(u)) and np.all((u >= 0.0) & (u <= 0.8)), u
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _refining_controller_for_hypothesis(bank, wmap):
+    _CTRL["refining"] = _refining(bank, wmap, np.linspace(-50, 50, 20 * 24).reshape(20, 24), np.linspace(-10, 10, 20), every_ms=1.0)

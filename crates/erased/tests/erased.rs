@@ -100,3 +100,19 @@ fn a_throw_set_up_names_what_is_missing_or_unknown() {
     let err = erased::throw::setup(wearer::Plant::Alone(m), m, m, erased::throw::Table(&[arr("onsets", &[], &[3.0])])).err().unwrap();
     assert_eq!(err.to_string(), "unknown set-up argument \"onsets\"");
 }
+
+#[test]
+fn a_refinement_from_arrays_splits_each_row_and_names_a_bad_shape() {
+    let coef: Vec<f64> = (0..48).map(|i| i as f64).collect();
+    let r = erased::controller::refinement(&arr("refinement coef", &[2, 24], &coef), &arr("refinement intercept", &[2], &[0.5, 1.5]), 10.0, 5.0).unwrap();
+    assert_eq!(r.models().len(), 2);
+    assert_eq!(r.models()[1].onset[0], 24.0);
+    assert_eq!(r.models()[1].recent[11], 47.0);
+    assert_eq!(r.models()[1].intercept, 1.5);
+    let err = erased::controller::refinement(&arr("refinement coef", &[2, 12], &coef[..24]), &arr("refinement intercept", &[2], &[0.5, 1.5]), 10.0, 5.0).unwrap_err();
+    assert!(err.to_string().contains("refinement coef"), "{err}");
+    let err = erased::controller::refinement(&arr("refinement coef", &[2, 24], &coef), &arr("refinement intercept", &[3], &[0.5, 1.5, 2.0]), 10.0, 5.0).unwrap_err();
+    assert!(err.to_string().contains("refinement intercept"), "{err}");
+    let err = erased::controller::refinement(&arr("refinement coef", &[2, 24], &coef), &arr("refinement intercept", &[2], &[0.5, 1.5]), 10.0, -1.0).unwrap_err();
+    assert!(err.to_string().contains("max_weight_rate"), "{err}");
+}
