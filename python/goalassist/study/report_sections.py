@@ -218,7 +218,9 @@ def _estimation_section(L, result, st, per_subject) -> None:
         "means keep the goals' order. `paper`: trained on " + " and ".join(f"{g:g} m" for g in cfg.train_goals) + ", bank A weights by the "
         "sigmoid fitted on the training throws; `train123`: trained on " + ", ".join(f"{g:g}" for g in cfg.known_goal_goals) + " m; "
         "`monotone`: train123 then an isotonic map; `cautious`: the paper's estimator (the same estimates), its weights read at the "
-        "lower end of its interval, leaning to the nearer goal's policy. Online (controller) variant: **" + cfg.estimator + "**."
+        "lower end of its interval, leaning to the nearer goal's policy; `refined`: the paper's estimate refined during the movement, "
+        "its row the last estimate it makes on each throw (read from the A throws, which the paper's estimate drove). "
+        "Online (controller) variant: **" + cfg.estimator + "**."
     )
     add("")
     rows = []
