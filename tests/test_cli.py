@@ -50,7 +50,8 @@ def test_assist_modes_reach_the_study_config():
     args = build_parser().parse_args(["reproduce"])
     assert args.assist == "lbc-clock" and _study_config(args, "reproduce", assist=_assist_modes(args.assist, "reproduce")).assist == ("lbc-clock",)
     assert _assist_modes("lbc-clock, lbc-phase,transparent", "reproduce") == ("lbc-clock", "lbc-phase", "transparent")
-    for bad in ("emg", "lbc-phase,lbc-phase", ""):
+    assert _assist_modes("lbc-clock,lbc-clock/refined", "reproduce") == ("lbc-clock", "lbc-clock/refined")
+    for bad in ("emg", "lbc-phase,lbc-phase", "", "lbc-clock/bogus", "bogus/paper"):
         with pytest.raises(SystemExit, match=r"^goalassist reproduce: error: --assist must be distinct modes among lbc-clock, lbc-phase, transparent, emg-proportional"):
             _assist_modes(bad, "reproduce")
     run = build_parser().parse_args(["run", "--bank", "b.gab", "--estimator", "e.npz", "--assist", "lbc-phase"])

@@ -29,16 +29,18 @@ def _study_config(args, command: str, **extra):
 def _assist_modes(text: str, command: str) -> tuple[str, ...]:
     """``--assist lbc-clock,lbc-phase,lbc-clock/refined`` as a tuple of distinct known arms
     (`goalassist.study.config.arm_parts`)."""
-    from .config import ASSIST_MODES, arm_parts
+    from .config import ASSIST_MODES, ESTIMATORS, arm_parts
 
     modes = tuple(m.strip() for m in text.split(",") if m.strip())
     try:
         for m in modes:
             arm_parts(m)
-    except ValueError as e:
-        raise SystemExit(f"goalassist {command}: error: --assist: {e}") from None
-    if not modes or len(set(modes)) != len(modes):
-        raise SystemExit(f"goalassist {command}: error: --assist must be distinct modes among {', '.join(ASSIST_MODES)}, got {text!r}")
+        known = True
+    except ValueError:
+        known = False
+    if not modes or not known or len(set(modes)) != len(modes):
+        raise SystemExit(f"goalassist {command}: error: --assist must be distinct modes among {', '.join(ASSIST_MODES)} "
+                         f"(or MODE/ESTIMATOR, the estimator among {', '.join(ESTIMATORS)}), got {text!r}")
     return modes
 
 
@@ -256,7 +258,8 @@ def add_commands(sub) -> None:
     rep.add_argument("--assist", default=",".join(study.assist), metavar="MODE[,MODE...]",
                      help="assist modes run on bank A, each as its own condition (lbc-clock: the paper's scheme, condition A, always run as the "
                      f"reference; lbc-phase: the blend at the estimated movement phase; transparent: the robot carries its own links; emg-proportional: "
-                     f"each PAM follows its agonists' EMG) (default {','.join(study.assist)})")
+                     f"each PAM follows its agonists' EMG); MODE/ESTIMATOR runs the mode with that estimator variant, e.g. lbc-clock/refined "
+                     f"(default {','.join(study.assist)})")
     rep.add_argument("--robot-error", type=float, default=study.robot_error, metavar="X",
                      help=f"scale on each simulated robot's model errors and pressure-sensor noise; 0 = the exact nominal robot (default {study.robot_error:g})")
     rep.set_defaults(func=_reproduce)
