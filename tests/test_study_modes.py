@@ -122,6 +122,7 @@ def test_the_refined_arm_refines_and_the_report_shows_its_error_and_the_feature_
         e = err["distances"][f"{d:g}"]
         ok = np.isfinite(paper[j])
         assert e["rmse"][0] == pytest.approx(float(np.sqrt(np.mean((paper[j][ok] - d) ** 2))), rel=1e-12)
+        assert e["median_abs"][0] == pytest.approx(float(np.median(np.abs(paper[j][ok] - d))), rel=1e-12)
         assert e["throws"][0] == ok.sum()
     sets = st["feature_sets"]
     assert list(sets) == ["paper", "windows", "slopes", "onset-time"]

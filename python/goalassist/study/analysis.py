@@ -339,9 +339,9 @@ def _nanmean_or_nan(x: np.ndarray) -> float:
 
 def refinement_error(result) -> dict | None:
     """The ``refined`` estimator's error against time after the motion onset, on the A test
-    throws: per distance the RMSE (m) over every subject's throws of the onset estimate (time 0)
-    and of each refined estimate, with the number of throws it is over (a throw released
-    before an update has no estimate there). None when no subject has a refinement."""
+    throws: per distance the RMSE and the median absolute error (m) over every subject's throws
+    of the onset estimate (time 0) and of each refined estimate, with the number of throws it is
+    over (a throw released before an update has no estimate there). None when no subject has a refinement."""
     fits = [s.estimation.variants.get("refined") for s in result.subjects]
     fits = [f for f in fits if f is not None and f.refine_times_ms.size]
     if not fits:
@@ -357,9 +357,11 @@ def refinement_error(result) -> dict | None:
             if f is not None and f.refine_times_ms.size:
                 rows[:, 1 : 1 + f.refine_estimate.shape[2]] = f.refine_estimate[j]
             paths.append(rows)
-        err = (np.vstack(paths) - d) ** 2
-        n = np.isfinite(err).sum(axis=0)
-        out[_key(d)] = {"rmse": [float(np.sqrt(np.nanmean(e))) if k else float("nan") for e, k in zip(err.T, n)], "throws": [int(k) for k in n]}
+        miss = np.vstack(paths) - d
+        n = np.isfinite(miss).sum(axis=0)
+        out[_key(d)] = {"rmse": [float(np.sqrt(np.nanmean(e**2))) if k else float("nan") for e, k in zip(miss.T, n)],
+                        "median_abs": [float(np.nanmedian(np.abs(e))) if k else float("nan") for e, k in zip(miss.T, n)],
+                        "throws": [int(k) for k in n]}
     return {"times_ms": [0.0] + [float(t) for t in times], "distances": out}
 
 

@@ -419,29 +419,31 @@ def all_figures(result: StudyResult) -> dict:
 
 def plot_refinement(result: StudyResult, ax=None) -> Figure:
     """The refined goal estimate's error against time after the motion onset: per test
-    distance the RMSE over all subjects' A test throws (time 0 is the paper's onset estimate),
-    and as a dashed line the onset estimate's RMSE the paper keeps throughout."""
+    distance the RMSE (left) and the median absolute error (right, robust to a few wearers'
+    extrapolating maps) over all subjects' A test throws; time 0 is the paper's onset estimate,
+    which the dashed lines carry on, as the paper keeps it."""
     from .analysis import refinement_error
 
-    fig, a = _axes(ax, (1, 1), (7.2, 4.2))
-    a = np.atleast_1d(a).ravel()[0]
+    fig, axes = _axes(ax, (1, 2), (11.0, 4.2))
+    axes = np.atleast_1d(axes).ravel()
     err = refinement_error(result)
-    if err is None:
-        a.text(0.5, 0.5, "no refined estimator was fitted", ha="center", va="center", transform=a.transAxes)
-    else:
-        t = np.asarray(err["times_ms"])
-        for (d, e), color in zip(err["distances"].items(), DISTANCE_COLORS):
-            rmse = np.asarray(e["rmse"], float)
-            a.plot(t, rmse, marker=".", color=color, linewidth=2, label=f"{d} m, refined")
-            a.axhline(rmse[0], color=color, linestyle="--", linewidth=1, alpha=0.7)
-        a.plot([], [], color="0.4", linestyle="--", linewidth=1, label="onset estimate (paper), kept")
-        a.set_xlim(t[0], t[-1])
-    a.set_ylim(bottom=0)
-    a.set_xlabel("time after the motion onset (ms)")
-    a.set_ylabel("RMSE of the goal estimate (m)")
-    a.grid(True, alpha=0.3)
-    a.legend(fontsize="small")
-    return _finish(fig, np.array([a]), ax is None, "Goal estimate refined during the movement (SIMULATED; A test throws, all subjects)", legend=False)
+    for a, key, label in zip(axes, ("rmse", "median_abs"), ("RMSE", "median |error|")):
+        if err is None:
+            a.text(0.5, 0.5, "no refined estimator was fitted", ha="center", va="center", transform=a.transAxes)
+        else:
+            t = np.asarray(err["times_ms"])
+            for (d, e), color in zip(err["distances"].items(), DISTANCE_COLORS):
+                y = np.asarray(e[key], float)
+                a.plot(t, y, marker=".", color=color, linewidth=2, label=f"{d} m, refined")
+                a.axhline(y[0], color=color, linestyle="--", linewidth=1, alpha=0.7)
+            a.plot([], [], color="0.4", linestyle="--", linewidth=1, label="onset estimate (paper), kept")
+            a.set_xlim(t[0], t[-1])
+        a.set_ylim(bottom=0)
+        a.set_xlabel("time after the motion onset (ms)")
+        a.set_ylabel(f"{label} of the goal estimate (m)")
+        a.grid(True, alpha=0.3)
+    axes[0].legend(fontsize="small")
+    return _finish(fig, axes, ax is None, "Goal estimate refined during the movement (SIMULATED; A test throws, all subjects)", legend=False)
 
 
 def plot_estimation_population(population: dict, distances, ax=None) -> Figure:

@@ -276,7 +276,7 @@ def _render(result: StudyResult, elapsed, bank_files) -> str:
         "subjects: pooled, each subject a thin line, the median and interquartile range by throw).",
         "estimation": "Goal estimation per wearer: each wearer's mean estimate of its A test throws per estimator variant "
         "(grey: the goals' order not kept) and the median over wearers.",
-        "refinement": "The refined goal estimate's RMSE against time after the motion onset, per distance, over every subject's "
+        "refinement": "The refined goal estimate's RMSE and median absolute error against time after the motion onset, per distance, over every subject's "
         "A test throws (dashed: the onset estimate, which the paper keeps).",
     }
     for name, file in FIGURES.items():

@@ -169,11 +169,11 @@ def _refinement_section(L, st, figure: str) -> None:
     add("")
     add("The `refined` estimator starts from the paper's onset estimate and re-estimates the goal every 10 ms after the onset "
         "from the onset's features and the latest 30 ms window (a PLS map per update, fitted on the same training throws). "
-        "RMSE (m) of the estimate over every subject's A test throws, by time after the onset (the throws still in flight "
+        "RMSE / median absolute error (m) of the estimate over every subject's A test throws, by time after the onset (the throws still in flight "
         f"in brackets); `{figure}`. Whether the controller uses it is the run's `--estimator` (or an arm `lbc-clock/refined`, "
         "paired with A in the assist-mode table).")
     add("")
-    rows = [[f"{d} m"] + [f"{_f(e['rmse'][i])} ({e['throws'][i]})" for i in shown] for d, e in err["distances"].items()]
+    rows = [[f"{d} m"] + [f"{_f(e['rmse'][i])} / {_f(e['median_abs'][i])} ({e['throws'][i]})" for i in shown] for d, e in err["distances"].items()]
     L.extend(_table(["distance"] + [f"{t[i]:g} ms" for i in shown], rows))
 
 
