@@ -108,3 +108,53 @@ def test_one_job_runs_the_follow_ups_in_process(tmp_path):
         done = eng.run({1: (_touch, (str(tmp_path / "a"),)), 2: (_touch, (str(tmp_path / "b"),))}, follow)
     assert set(done) == {1, 2, ("next", 1), ("next", 2)} and calls == [1, 2, ("next", 1), ("next", 2)]
     assert eng.map([(_touch, (str(tmp_path / "c"),))] * 3) == ["touched"] * 3
+
+
+_ORPHAN_SCRIPT = '''
+import os, sys, time
+from goalassist.study.engine import Engine
+
+def task(folder, i):
+    with open(os.path.join(folder, f"worker-{i}"), "w") as f:
+        f.write(str(os.getpid()))
+    time.sleep(120)  # a long plan
+    return i
+
+if __name__ == "__main__":
+    with Engine(jobs=2) as eng:
+        eng.map([(task, (sys.argv[1], i)) for i in range(2)])
+'''
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie is not: PID 1 of a container may never reap it)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="reads /proc")
+def test_a_killed_run_takes_its_workers_with_it(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "run.py"
+    script.write_text(_ORPHAN_SCRIPT)
+    run = subprocess.Popen([sys.executable, str(script), str(tmp_path)])
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(tmp_path.glob("worker-*"))) < 2 and time.monotonic() < deadline and run.poll() is None:
+            time.sleep(0.2)
+        pids = [int(p.read_text()) for p in tmp_path.glob("worker-*")]
+        assert len(pids) == 2 and all(_alive(p) for p in pids), "the workers did not start"
+    finally:
+        run.send_signal(signal.SIGKILL)  # no clean-up in the run at all
+        run.wait()
+    deadline = time.monotonic() + 15
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(_alive(p) for p in pids), "a worker outlived its killed run"

@@ -111,7 +111,7 @@ class Engine:
         # threads between them (cores // workers each), as joblib's workers do.
         context = multiprocessing.get_context("spawn")
         threads = max(1, (os.cpu_count() or 1) // workers)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_limit_threads, initargs=(threads,)) as executor:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(threads, os.getpid())) as executor:
             pending = {executor.submit(f, *args): key for key, (f, args) in tasks.items()}
             try:
                 while pending:
@@ -159,7 +159,25 @@ def _workers(jobs: int | None) -> int:
     return os.cpu_count() or 1 if jobs is None or jobs < 0 else jobs
 
 
-def _limit_threads(threads: int) -> None:
+#: How often a local worker checks that the run it works for is still there (s).
+PARENT_CHECK_S = 1.0
+
+
+def _worker_init(threads: int, parent: int) -> None:
+    """A local worker: its BLAS threads limited, and a watch on the run's process. A run that
+    is killed (SIGTERM, SIGKILL, a closed terminal) runs no clean-up, and its workers would
+    finish their task, often minutes of planning, for nobody. So each worker exits within
+    `PARENT_CHECK_S` of its parent's end (it is re-parented then)."""
+    import threading
+    import time
+
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=threads)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="goalassist-parent-watch", daemon=True).start()
