@@ -60,6 +60,22 @@ def movement_features(trial: Trial, tau_ms: float, latency_ms: float = DEFAULT_L
     return np.concatenate([_features(trial, latency, window, threshold, "trial"), _features(trial, -tau, window, threshold, "trial")])
 
 
+def _path(trial: Trial, times_ms, latency_ms: float, window_ms: float) -> list:
+    """`movement_features` at each of `times_ms` until the trial ends (empty without an onset
+    window), the onset's window read once."""
+    try:
+        onset = _features(trial, latency_ms * 1e-3, window_ms * 1e-3, ONSET_THRESHOLD, "trial")
+    except ValueError:
+        return []
+    out = []
+    for tau in times_ms:
+        try:
+            out.append(np.concatenate([onset, _features(trial, -tau * 1e-3, window_ms * 1e-3, ONSET_THRESHOLD, "trial")]))
+        except ValueError:
+            break
+    return out
+
+
 @dataclass(frozen=True)
 class Refinement:
     """A fitted refined estimator: one affine map per update.
@@ -97,20 +113,18 @@ class Refinement:
     def predict(self, trial: Trial, latency_ms: float, window_ms: float) -> np.ndarray:
         """The refined estimates of `trial` at `times_ms`, shape (J,); NaN where the trial
         has ended (or has no onset window)."""
+        latency_ms, window_ms = v.real(latency_ms, "latency_ms"), v.positive(window_ms, "window_ms")
         out = np.full(len(self.intercept), np.nan)
-        for j, tau in enumerate(self.times_ms):
-            try:
-                out[j] = movement_features(trial, tau, latency_ms, window_ms) @ self.coef[j] + self.intercept[j]
-            except ValueError:
-                break
+        for j, f in enumerate(_path(trial, self.times_ms, latency_ms, window_ms)):
+            out[j] = f @ self.coef[j] + self.intercept[j]
         return out
 
-    def final(self, trial: Trial, latency_ms: float, window_ms: float, onset_estimate: float) -> float:
-        """The last estimate the controller makes on `trial`: the newest refined one, or the
-        onset's when the trial ended before the first update."""
-        y = self.predict(trial, latency_ms, window_ms)
-        made = np.flatnonzero(np.isfinite(y))
-        return float(y[made[-1]]) if made.size else float(onset_estimate)
+    @staticmethod
+    def last(estimates, onset_estimate: float) -> float:
+        """The last estimate the controller makes on a trial whose refined `estimates` are
+        `predict`'s: the newest one, or the onset's when the trial ended before the first update."""
+        made = np.flatnonzero(np.isfinite(estimates))
+        return float(estimates[made[-1]]) if made.size else float(onset_estimate)
 
     def to_dict(self) -> dict:
         """As JSON-able lists (an estimator file's context)."""
@@ -138,14 +152,11 @@ def fit_refinement(trials, latency_ms: float = DEFAULT_LATENCY_MS, window_ms: fl
     trials = v.sequence(trials, "trials", "Trial")
     v.positive(max_weight_rate, "max_weight_rate")
     coef, intercept, halfwidth = [], [], []
-    for tau in refinement_times(every_ms, horizon_ms):
-        rows, goals = [], []
-        for t in trials:
-            try:
-                rows.append(movement_features(t, tau, latency_ms, window_ms))
-                goals.append(t.goal)
-            except ValueError:
-                continue
+    latency_ms, window_ms = v.real(latency_ms, "latency_ms"), v.positive(window_ms, "window_ms")
+    paths = [_path(t, refinement_times(every_ms, horizon_ms), latency_ms, window_ms) for t in trials]
+    for j in range(max(map(len, paths), default=0)):
+        rows = [p[j] for p in paths if len(p) > j]
+        goals = [t.goal for t, p in zip(trials, paths) if len(p) > j]
         if len(rows) < 4 or len(set(goals)) < 2:
             break
         est = GoalEstimator(n_components=1).fit(np.array(rows), np.array(goals))

@@ -366,6 +366,7 @@ def refinement_error(result) -> dict | None:
 
 
 def _median_iqr(x) -> dict | None:
+    """Median and quartiles of the finite values of `x` (None and NaN left out); None if none."""
     x = np.asarray([np.nan if v is None else v for v in x], float)
     x = x[np.isfinite(x)]
     return {"median": float(np.median(x)), "q1": float(np.percentile(x, 25)), "q3": float(np.percentile(x, 75))} if x.size else None
@@ -452,7 +453,5 @@ def estimation_population(results) -> dict:
         summary[v] = {"wearers": len(mine), "ordered": sum(row["ordered"] for row in mine), "trained": sum(row["trained"] for row in mine),
                       "unbounded_intervals": sum(row["trained"] and not np.isfinite(row["interval_halfwidth"]) for row in mine)}
         for key in ("rmse_trained", "rmse_untrained", "latency_ms", "spread", "interval_halfwidth", "coverage_trained", "coverage_untrained"):
-            x = np.array([row[key] for row in mine], float)
-            x = x[np.isfinite(x)]
-            summary[v][key] = {"median": float(np.median(x)), "q1": float(np.percentile(x, 25)), "q3": float(np.percentile(x, 75))} if x.size else None
+            summary[v][key] = _median_iqr([row[key] for row in mine])
     return {"wearers": rows, "summary": summary}

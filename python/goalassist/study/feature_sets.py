@@ -35,33 +35,38 @@ from ..features import feature_window, trial_features, trial_groups
 FEATURE_SETS = ("paper", "windows", "slopes", "onset-time")
 
 
+def _all_sets(trial, latency_ms: float, window_ms: float) -> dict:
+    """Every feature set of one trial, each window read once; ``ValueError`` when one is missing."""
+    psi, before, earlier = (trial_features(trial, latency_ms + k * window_ms, window_ms) for k in (0, 1, 2))
+    return {
+        "paper": psi,
+        "windows": np.concatenate([psi, before, earlier]),
+        "slopes": np.concatenate([psi, (psi[:8] - before[:8]) / (window_ms * 1e-3)]),
+        "onset-time": np.append(psi, feature_window(trial, latency_ms, window_ms).onset_time - trial.time[0]),
+    }
+
+
 def set_features(trial, name: str, latency_ms: float, window_ms: float) -> np.ndarray:
     """Feature set `name` of one trial; ``ValueError`` when a window is missing."""
-    psi = trial_features(trial, latency_ms, window_ms)
-    if name == "paper":
-        return psi
-    if name == "windows":
-        return np.concatenate([psi] + [trial_features(trial, latency_ms + k * window_ms, window_ms) for k in (1, 2)])
-    if name == "slopes":
-        before = trial_features(trial, latency_ms + window_ms, window_ms)
-        return np.concatenate([psi, (psi[:8] - before[:8]) / (window_ms * 1e-3)])
-    if name == "onset-time":
-        return np.append(psi, feature_window(trial, latency_ms, window_ms).onset_time - trial.time[0])
-    raise ValueError(f"feature set must be one of {FEATURE_SETS}, got {name!r}")
+    if name not in FEATURE_SETS:
+        raise ValueError(f"feature set must be one of {FEATURE_SETS}, got {name!r}")
+    return _all_sets(trial, latency_ms, window_ms)[name]
 
 
-def _matrix(trials, name, latency_ms, window_ms) -> np.ndarray:
-    """Rows of set `name`; NaN rows where a trial lacks a window of any set."""
-    out = []
+#: Features per set (12 per window, 8 slopes, one onset time).
+_WIDTH = {"paper": 12, "windows": 36, "slopes": 20, "onset-time": 13}
+
+
+def _matrices(trials, latency_ms, window_ms) -> dict:
+    """Every set's rows; NaN rows where a trial lacks a window of any set (so that every set
+    sees the same throws)."""
+    rows = []
     for t in trials:
         try:
-            for other in FEATURE_SETS:  # the same throws for every set
-                set_features(t, other, latency_ms, window_ms)
-            out.append(set_features(t, name, latency_ms, window_ms))
+            rows.append(_all_sets(t, latency_ms, window_ms))
         except ValueError:
-            out.append(None)
-    width = next((len(r) for r in out if r is not None), 0)
-    return np.array([np.full(width, np.nan) if r is None else r for r in out]).reshape(len(out), width)
+            rows.append(None)
+    return {name: np.array([np.full(w, np.nan) if r is None else r[name] for r in rows]).reshape(len(rows), w) for name, w in _WIDTH.items()}
 
 
 def fit_feature_sets(train, latency_ms: float, window_ms: float, n_splits: int) -> dict:
@@ -72,9 +77,10 @@ def fit_feature_sets(train, latency_ms: float, window_ms: float, n_splits: int) 
     y = np.array([t.goal for t in train], float)
     groups = trial_groups(train) if train else np.zeros(0, int)
     out = {}
+    matrices = _matrices(train, latency_ms, window_ms)
     for name in FEATURE_SETS:
-        X = _matrix(train, name, latency_ms, window_ms) if train else np.zeros((0, 0))
-        ok = np.isfinite(X).all(axis=1) if X.size else np.zeros(len(train), bool)
+        X = matrices[name]
+        ok = np.isfinite(X).all(axis=1)
         entry = {"cv_rmse": float("nan"), "n_train": int(ok.sum()), "estimator": None}
         if np.unique(y[ok]).size >= 2 and np.unique(groups[ok]).size >= n_splits >= 2:
             with warnings.catch_warnings():
@@ -90,13 +96,14 @@ def score_feature_sets(fitted: dict, tests, latency_ms: float, window_ms: float)
     """Each fitted set's RMSE (m) on the throws of each row of `tests` (A test throws per
     distance): ``{set: [per distance]}``, NaN where it was not fitted or no throw has its
     windows."""
+    matrices = [_matrices(row, latency_ms, window_ms) for row in tests]
     out = {}
     for name, entry in fitted.items():
         rmse = [float("nan")] * len(tests)
         est = entry["estimator"]
         for j, row in enumerate(tests if est is not None else ()):
-            X = _matrix(row, name, latency_ms, window_ms)
-            fine = np.isfinite(X).all(axis=1) if X.size else np.zeros(len(row), bool)
+            X = matrices[j][name]
+            fine = np.isfinite(X).all(axis=1)
             if fine.any():
                 goal = np.array([t.goal for t in row], float)[fine]
                 with warnings.catch_warnings():

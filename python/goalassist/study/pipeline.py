@@ -292,8 +292,8 @@ def bank_task(index: int, seed: int, config: StudyConfig, bank: str, prepared: d
             r = f.get("refinement")
             if r is not None:  # the estimate it ends at (the online one), and its path
                 est, score = tests[name]
-                final = np.array([[r.final(t, f["latency_ms"], f["window_ms"], e) for (t, _, _), e in zip(row, erow)] for row, erow in zip(rows, est)])
                 path = np.array([[r.predict(t, f["latency_ms"], f["window_ms"]) for t, _, _ in row] for row in rows])
+                final = np.array([[r.last(p, e) for p, e in zip(prow, erow)] for prow, erow in zip(path, est)])
                 tests[name] = (final, score, path)
         out["variant_tests"] = tests
         paper = prepared["fits"]["paper"]
