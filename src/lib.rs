@@ -53,6 +53,7 @@ mod _core {
         m.add("DEFAULT_MODE", lbc::limits::DEFAULT_MODE)?;
         m.add("DEFAULT_REFINE_EVERY_MS", lbc::refinement::DEFAULT_EVERY_MS)?;
         m.add("DEFAULT_MAX_WEIGHT_RATE", lbc::refinement::DEFAULT_MAX_RATE)?;
+        m.add("REFINE_LAG_MS", lbc::refinement::LAG_MS)?;
         m.add("ASSIST_MODES", pyo3::types::PyTuple::new(m.py(), lbc::ModeName::ALL.map(|mode| mode.as_str()))?)?;
         m.add("GRAVITY", ilqr::GRAVITY)?;
         m.add("PRESSURE_MAX", lbc::limits::PRESSURE_MAX)?;

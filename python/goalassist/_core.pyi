@@ -30,6 +30,7 @@ DEFAULT_WINDOW_MS: float
 DEFAULT_MODE: str
 DEFAULT_REFINE_EVERY_MS: float
 DEFAULT_MAX_WEIGHT_RATE: float
+REFINE_LAG_MS: float
 # The controller's assist modes, by name (`AssistController`'s ``mode``).
 ASSIST_MODES: tuple[str, ...]
 GRAVITY: float
@@ -54,6 +55,7 @@ __all__ = [
     "ONSET_THRESHOLD",
     "PRESSURE_MAX",
     "PRESSURE_TOLERANCE",
+    "REFINE_LAG_MS",
     "MAX_HORIZON",
     "MAX_ITER",
     "MAX_LATENCY_MS",

@@ -5,7 +5,8 @@ The movement that follows says more about the goal: a throw to 3 m accelerates h
 to 1 m. A refined estimator keeps estimating after the onset. Every `every_ms` (10 ms by
 default), up to `horizon_ms` after the onset, model ``j`` (due ``tau_j = (j + 1) every_ms``
 after the onset) maps the onset's features ``psi_0`` and the features of the latest window
-``psi_t`` (the `window_ms` ending at that tick) to
+``psi_t`` (the `window_ms` ending `REFINE_LAG_MS` = 20 ms before that tick: EMG reaches a live
+loop after its robot sample, and read 20 ms old it has been filled in) to
 
     ``y_j = c0_j' psi_0 + ct_j' psi_t + d_j``,
 
@@ -32,10 +33,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validation as v
-from ._core import DEFAULT_LATENCY_MS, DEFAULT_MAX_WEIGHT_RATE, DEFAULT_REFINE_EVERY_MS, DEFAULT_WINDOW_MS
+from ._core import DEFAULT_LATENCY_MS, DEFAULT_MAX_WEIGHT_RATE, DEFAULT_REFINE_EVERY_MS, DEFAULT_WINDOW_MS, REFINE_LAG_MS
 from .emg import ONSET_THRESHOLD
 from .estimator import GoalEstimator
-from .features import N_FEATURES, _features
+from .features import N_FEATURES, _features, feature_window
 from .trials import Trial
 
 #: How long after the onset the estimate keeps refining (ms), by default.
@@ -52,12 +53,14 @@ def refinement_times(every_ms: float = DEFAULT_REFINE_EVERY_MS, horizon_ms: floa
 def movement_features(trial: Trial, tau_ms: float, latency_ms: float = DEFAULT_LATENCY_MS, window_ms: float = DEFAULT_WINDOW_MS,
                       threshold: float = ONSET_THRESHOLD) -> np.ndarray:
     """``(psi_0, psi_t)`` of one trial at `tau_ms` after its onset, shape (24,): the onset
-    features (`onset_features`'s window) and the mean of the `window_ms` ending `tau_ms`
-    after the onset. ``ValueError`` if the trial ends before that."""
+    features (`onset_features`'s window) and the mean of the `window_ms` ending
+    `REFINE_LAG_MS` before that tick. ``ValueError`` if the trial ends before the tick."""
     if not isinstance(trial, Trial):
         raise v.ArgumentTypeError(f"trial must be a Trial, got {type(trial).__name__}")
     latency, window, tau = v.real(latency_ms, "latency_ms") * 1e-3, v.positive(window_ms, "window_ms") * 1e-3, v.real(tau_ms, "tau_ms") * 1e-3
-    return np.concatenate([_features(trial, latency, window, threshold, "trial"), _features(trial, -tau, window, threshold, "trial")])
+    if feature_window(trial, latency_ms, window_ms, threshold).onset + round(tau * trial.rate) >= len(trial.time):
+        raise ValueError(f"trial: it ends before {tau_ms:g} ms after its onset")
+    return np.concatenate([_features(trial, latency, window, threshold, "trial"), _features(trial, -tau + REFINE_LAG_MS * 1e-3, window, threshold, "trial")])
 
 
 def _path(trial: Trial, times_ms, latency_ms: float, window_ms: float) -> list:
@@ -67,10 +70,13 @@ def _path(trial: Trial, times_ms, latency_ms: float, window_ms: float) -> list:
         onset = _features(trial, latency_ms * 1e-3, window_ms * 1e-3, ONSET_THRESHOLD, "trial")
     except ValueError:
         return []
+    last = len(trial.time) - 1 - feature_window(trial, latency_ms, window_ms).onset  # ticks after the onset
     out = []
     for tau in times_ms:
+        if round(tau * 1e-3 * trial.rate) > last:  # the controller never sees that tick
+            break
         try:
-            out.append(np.concatenate([onset, _features(trial, -tau * 1e-3, window_ms * 1e-3, ONSET_THRESHOLD, "trial")]))
+            out.append(np.concatenate([onset, _features(trial, -(tau - REFINE_LAG_MS) * 1e-3, window_ms * 1e-3, ONSET_THRESHOLD, "trial")]))
         except ValueError:
             break
     return out

@@ -241,6 +241,8 @@ pub struct AssistController<const NX: usize = 8, const NU: usize = 2> {
     /// The refined estimator ([`crate::refinement`]) and its update period in ticks; the
     /// onset's features and the weights' position of the trial.
     refinement: Option<(Refinement, usize)>,
+    /// Ticks by which the refinement's latest window ends before the current one.
+    refinement_lag: usize,
     onset_psi: SVector<f64, N_FEATURES>,
     drift: Drift,
 }
@@ -315,6 +317,7 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             weight_sum: 0.0,
             acceleration: AccelerationEstimate::default(),
             refinement: None,
+            refinement_lag: 0,
             onset_psi: SVector::zeros(),
             drift: Drift::start(0.0, f64::NAN),
         })
@@ -327,6 +330,11 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
             return invalid("refinement", format!("mode {} estimates no goal to refine", self.mode.as_str()));
         }
         let every = refinement.every_ticks(self.blend.dt());
+        self.refinement_lag = (crate::refinement::LAG_MS * 1e-3 / self.blend.dt()).round() as usize;
+        let needed = self.refinement_lag.max(self.latency) + self.window + 1;
+        if self.history.len() < needed {
+            self.history = vec![SVector::zeros(); needed];
+        }
         self.refinement = Some((refinement, every));
         self.reset();
         Ok(self)
@@ -524,7 +532,8 @@ impl<const NX: usize, const NU: usize> AssistController<NX, NU> {
     fn refine(&mut self, t: f64, k: usize) -> Result<(), Fault> {
         let Some((r, every)) = &self.refinement else { return Ok(()) };
         if let Some(j) = r.due(k, *every, self.drift.applied) {
-            let recent = self.window_mean(0, (self.window - 1).min(self.filled - 1));
+            let lag = self.refinement_lag;
+            let recent = self.window_mean(lag.min(self.filled - 1), (lag + self.window - 1).min(self.filled - 1));
             let y = r.models()[j].goal(&self.onset_psi, &recent);
             if !y.is_finite() {
                 return Err(Fault::NonFiniteInput);

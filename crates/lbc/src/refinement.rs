@@ -4,7 +4,8 @@
 //! before it. The movement that follows carries more of the goal (a throw to 3 m accelerates
 //! harder than one to 1 m), so a refined estimator keeps estimating: every `every` ticks after
 //! the onset, model `j` (due at tick `(j + 1) every`) maps the onset's features `psi_0` and the
-//! features of the latest window `psi_t` (the `window` ticks ending at the current one) to
+//! features of the latest window `psi_t` (the `window` ticks ending [`LAG_MS`] before the current
+//! one) to
 //!
 //! ```text
 //! y_j = c0_j . psi_0 + ct_j . psi_t + d_j,
@@ -27,6 +28,12 @@ use nalgebra::SVector;
 use crate::controller::N_FEATURES;
 use crate::error::{invalid, Error};
 
+/// How long before the current tick the latest window ends (ms). EMG reaches a live loop on its
+/// own connection and in blocks, after the robot sample it belongs to; the loop fills it in
+/// later (`AssistController::revise_emg`). Read 20 ms old, the window holds the EMG that was
+/// measured, not the placeholder of a tick still waiting for it, as the onset's 80 ms latency
+/// does for the onset estimate.
+pub const LAG_MS: f64 = 20.0;
 /// Ticks (ms at 1 kHz) between two refined estimates, by default.
 pub const DEFAULT_EVERY_MS: f64 = 10.0;
 /// How fast the weights' bank position may move (positions per second), by default.

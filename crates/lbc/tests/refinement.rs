@@ -64,7 +64,8 @@ fn each_refined_estimate_is_its_models_map_of_the_two_windows() {
         let applied = (k / 10).min(n);
         assert_eq!(c.refinements_applied(), applied, "tick {j}");
         let made = ONSET + 10 * applied; // the tick the newest model fell due
-        let expected = if applied == 0 { onset_goal } else { models(n)[applied - 1].goal(&onset_psi, &mean(made - 29, made)) };
+        let read = made - 20; // the latest window ends LAG_MS = 20 ticks before
+        let expected = if applied == 0 { onset_goal } else { models(n)[applied - 1].goal(&onset_psi, &mean(read - 29, read)) };
         // The estimate is made at the tick the model falls due and kept until the next.
         let y = c.goal_estimate().unwrap();
         assert!((y - expected).abs() < 1e-12, "tick {j}: {y} vs {expected}");

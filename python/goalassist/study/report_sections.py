@@ -168,7 +168,7 @@ def _refinement_section(L, st, figure: str) -> None:
     add("## Goal estimate refined during the movement")
     add("")
     add("The `refined` estimator starts from the paper's onset estimate and re-estimates the goal every 10 ms after the onset "
-        "from the onset's features and the latest 30 ms window (a PLS map per update, fitted on the same training throws). "
+        "from the onset's features and the latest 30 ms window, ending 20 ms before (a PLS map per update, fitted on the same training throws). "
         "RMSE / median absolute error (m) of the estimate over every subject's A test throws, by time after the onset (the throws still in flight "
         f"in brackets); `{figure}`. Whether the controller uses it is the run's `--estimator` (or an arm `lbc-clock/refined`, "
         "paired with A in the assist-mode table).")
